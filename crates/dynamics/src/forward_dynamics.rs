@@ -1,0 +1,67 @@
+//! Forward dynamics: the joint accelerations that torques `τ` produce, by the composite-rigid-
+//! body mass matrix and a Cholesky solve. For the six- and seven-joint arms zerog targets this
+//! is cheaper than the articulated-body algorithm (BENCHMARKS.md has the numbers).
+
+use nalgebra::SVector;
+
+use crate::kinematics::{body_motion, joint_placements};
+use crate::mass_matrix::mass_matrix_from_placements;
+use crate::model::Model;
+use crate::rnea::joint_torques_from_forces;
+use crate::{Real, Workspace};
+
+/// Why forward dynamics has no answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DynamicsError {
+    /// The mass matrix is not positive definite at this configuration (a physically
+    /// inconsistent model, e.g. identified parameters with a negative inertia, or non-finite
+    /// input).
+    MassMatrixNotPositiveDefinite,
+}
+
+impl core::fmt::Display for DynamicsError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            DynamicsError::MassMatrixNotPositiveDefinite => write!(
+                f,
+                "the mass matrix is not positive definite at this state: the model is not physically consistent or the state is not finite"
+            ),
+        }
+    }
+}
+
+/// `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q))`, the inverse of [`rnea`](crate::rnea) (no friction:
+/// subtract it from `tau` first, as [`simulate`](crate::simulate) does).
+pub fn forward_dynamics<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    ws: &mut Workspace<T, N>,
+    q: &SVector<T, N>,
+    qd: &SVector<T, N>,
+    tau: &SVector<T, N>,
+) -> Result<SVector<T, N>, DynamicsError> {
+    joint_placements(model, ws, q);
+    let zero = SVector::<T, N>::zeros();
+    // Bias torques C q̇ + G: Newton–Euler with q̈ = 0, on the placements just computed.
+    body_motion(model, ws, qd, &zero);
+    for i in 0..N {
+        let b = &model.joint(i).body;
+        let (w, dw, a) = (&ws.omega[i], &ws.omega_dot[i], &ws.accel[i]);
+        let h = &b.first_moment;
+        ws.force[i] = a * b.mass + dw.cross(h) + w.cross(&w.cross(h));
+        ws.moment[i] = b.inertia * dw + w.cross(&(b.inertia * w)) + h.cross(a);
+    }
+    let bias = joint_torques_from_forces(model, ws, &zero);
+    let m = mass_matrix_from_placements(model, ws);
+    let rhs = tau - bias;
+    match m.cholesky() {
+        Some(chol) => {
+            let qdd = chol.solve(&rhs);
+            if qdd.iter().all(|x| x.is_finite()) {
+                Ok(qdd)
+            } else {
+                Err(DynamicsError::MassMatrixNotPositiveDefinite)
+            }
+        }
+        None => Err(DynamicsError::MassMatrixNotPositiveDefinite),
+    }
+}

@@ -1,0 +1,116 @@
+//! The inertia of one rigid body, in the form that makes the dynamics linear in it: mass, first
+//! moment `h = m·c` and the rotational inertia about the body frame's origin (not the centre of
+//! mass).
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::Real;
+use crate::spatial::skew;
+
+/// A rigid body's inertial parameters, expressed in (and about the origin of) some frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyInertia<T: Real> {
+    /// Mass `m` [kg].
+    pub mass: T,
+    /// First moment of mass `h = m·c` [kg m], `c` the centre of mass in this frame.
+    pub first_moment: Vector3<T>,
+    /// Rotational inertia about this frame's origin [kg m²], symmetric.
+    pub inertia: Matrix3<T>,
+}
+
+impl<T: Real> Default for BodyInertia<T> {
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl<T: Real> BodyInertia<T> {
+    /// No mass at all (a frame-only link).
+    pub fn zero() -> Self {
+        Self {
+            mass: T::zero(),
+            first_moment: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        }
+    }
+
+    /// From the URDF form: mass, centre of mass `com` and rotational inertia `inertia_com` about
+    /// the centre of mass, both already expressed in this frame's axes.
+    pub fn from_com(mass: T, com: Vector3<T>, inertia_com: Matrix3<T>) -> Self {
+        // Parallel-axis theorem: I_o = I_c + m (|c|² 1 − c cᵀ) = I_c − m [c×]².
+        let sc = skew(&com);
+        Self {
+            mass,
+            first_moment: com * mass,
+            inertia: inertia_com - sc * sc * mass,
+        }
+    }
+
+    /// The centre of mass (the origin when the mass is zero).
+    pub fn com(&self) -> Vector3<T> {
+        if self.mass > T::zero() {
+            self.first_moment / self.mass
+        } else {
+            Vector3::zeros()
+        }
+    }
+
+    /// Rotational inertia about the centre of mass.
+    pub fn inertia_about_com(&self) -> Matrix3<T> {
+        if self.mass > T::zero() {
+            let sc = skew(&self.com());
+            self.inertia + sc * sc * self.mass
+        } else {
+            self.inertia
+        }
+    }
+
+    /// The same body seen from a parent frame in which this frame has orientation `rotation`
+    /// and origin `translation`.
+    pub fn transformed(&self, rotation: &Matrix3<T>, translation: &Vector3<T>) -> Self {
+        let h = rotation * self.first_moment;
+        let rotated = rotation * self.inertia * rotation.transpose();
+        // Shifting the reference point by r adds −[r×][h×] − [h×][r×] − m [r×]².
+        let sr = skew(translation);
+        let sh = skew(&h);
+        let shift = -(sr * sh + sh * sr + sr * sr * self.mass);
+        Self {
+            mass: self.mass,
+            first_moment: h + translation * self.mass,
+            inertia: rotated + shift,
+        }
+    }
+
+    /// Two rigidly joined bodies, both expressed in the same frame.
+    pub fn added(&self, other: &Self) -> Self {
+        Self {
+            mass: self.mass + other.mass,
+            first_moment: self.first_moment + other.first_moment,
+            inertia: self.inertia + other.inertia,
+        }
+    }
+
+    /// The 4×4 pseudo-inertia `[[½tr(I)1 − I, h], [hᵀ, m]]`; the body is physically
+    /// consistent exactly when it is positive semidefinite.
+    pub fn pseudo_inertia(&self) -> nalgebra::Matrix4<T> {
+        let half_trace = (self.inertia[(0, 0)] + self.inertia[(1, 1)] + self.inertia[(2, 2)])
+            * T::lit(0.5);
+        let sigma = Matrix3::identity() * half_trace - self.inertia;
+        let mut j = nalgebra::Matrix4::zeros();
+        j.fixed_view_mut::<3, 3>(0, 0).copy_from(&sigma);
+        j.fixed_view_mut::<3, 1>(0, 3).copy_from(&self.first_moment);
+        j.fixed_view_mut::<1, 3>(3, 0)
+            .copy_from(&self.first_moment.transpose());
+        j[(3, 3)] = self.mass;
+        j
+    }
+
+    /// Converts the scalar type.
+    pub fn cast<U: Real>(&self) -> BodyInertia<U> {
+        BodyInertia {
+            mass: U::lit(self.mass.to_f64()),
+            first_moment: self.first_moment.map(|x| U::lit(x.to_f64())),
+            inertia: self.inertia.map(|x| U::lit(x.to_f64())),
+        }
+    }
+}

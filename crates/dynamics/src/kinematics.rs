@@ -1,0 +1,105 @@
+//! Joint placements: where each body sits relative to its parent at configuration `q`. Every
+//! recursion starts here.
+
+use nalgebra::{SVector, Vector3};
+
+use crate::model::{JointKind, Model};
+use crate::spatial::axis_rotation;
+use crate::{Real, Workspace};
+
+/// Fills `ws.rotation[i]` and `ws.translation[i]`: the pose of body `i` in body `i − 1`.
+#[inline(always)]
+pub(crate) fn joint_placements<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    ws: &mut Workspace<T, N>,
+    q: &SVector<T, N>,
+) {
+    for i in 0..N {
+        let joint = model.joint(i);
+        let shape = model.shape(i);
+        match joint.kind {
+            JointKind::Revolute => {
+                let (s, c) = q[i].sin_cos();
+                let turn = axis_rotation(shape.axis_kind, &joint.axis, s, c);
+                ws.rotation[i] = if shape.rotation_is_identity {
+                    turn
+                } else {
+                    joint.rotation * turn
+                };
+                ws.translation[i] = joint.translation;
+            }
+            JointKind::Prismatic => {
+                ws.rotation[i] = joint.rotation;
+                ws.translation[i] = joint.translation + joint.rotation * (joint.axis * q[i]);
+            }
+        }
+    }
+}
+
+/// Fills `ws.world_rotation[i]` and `ws.world_translation[i]` from the joint placements.
+#[inline(always)]
+pub(crate) fn world_placements<T: Real, const N: usize>(ws: &mut Workspace<T, N>) {
+    let mut rotation = nalgebra::Matrix3::identity();
+    let mut origin = Vector3::zeros();
+    for i in 0..N {
+        origin += rotation * ws.translation[i];
+        rotation *= ws.rotation[i];
+        ws.world_rotation[i] = rotation;
+        ws.world_translation[i] = origin;
+    }
+}
+
+/// Forward kinematics: the pose of every body in the base frame at `q`, as (rotation, origin).
+pub fn body_poses<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    ws: &mut Workspace<T, N>,
+    q: &SVector<T, N>,
+) -> [(nalgebra::Matrix3<T>, Vector3<T>); N] {
+    joint_placements(model, ws, q);
+    world_placements(ws);
+    core::array::from_fn(|i| (ws.world_rotation[i], ws.world_translation[i]))
+}
+
+/// The outward pass of Newton–Euler (paper eq. 27–29): angular velocity, angular acceleration
+/// and the linear acceleration of each body's origin, in the body's own frame, for joint rates
+/// `qd` and accelerations `qdd`. Gravity enters as an upward acceleration of the base, so the
+/// accelerations include it. Requires [`joint_placements`] first.
+#[inline(always)]
+pub(crate) fn body_motion<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    ws: &mut Workspace<T, N>,
+    qd: &SVector<T, N>,
+    qdd: &SVector<T, N>,
+) {
+    let two = T::one() + T::one();
+    let mut omega = Vector3::zeros();
+    let mut omega_dot = Vector3::zeros();
+    let mut accel = -model.gravity();
+    for i in 0..N {
+        let joint = model.joint(i);
+        let e = &ws.rotation[i];
+        let r = &ws.translation[i];
+        // Acceleration of this body's origin, still in the parent's axes.
+        let accel_parent = accel + omega_dot.cross(r) + omega.cross(&omega.cross(r));
+        let omega_in = e.tr_mul(&omega);
+        let omega_dot_in = e.tr_mul(&omega_dot);
+        let accel_in = e.tr_mul(&accel_parent);
+        let axis = &joint.axis;
+        match joint.kind {
+            JointKind::Revolute => {
+                let spin = axis * qd[i];
+                omega = omega_in + spin;
+                omega_dot = omega_dot_in + omega_in.cross(&spin) + axis * qdd[i];
+                accel = accel_in;
+            }
+            JointKind::Prismatic => {
+                omega = omega_in;
+                omega_dot = omega_dot_in;
+                accel = accel_in + omega_in.cross(&(axis * qd[i])) * two + axis * qdd[i];
+            }
+        }
+        ws.omega[i] = omega;
+        ws.omega_dot[i] = omega_dot;
+        ws.accel[i] = accel;
+    }
+}

@@ -1,0 +1,228 @@
+//! What can be wrong with a URDF, as typed errors (the model cannot be built) and warnings (it
+//! can, but something in the file is suspect). Each names the element and what was expected.
+
+extern crate std;
+use std::string::String;
+use std::vec::Vec;
+
+/// A URDF that zerog cannot turn into a serial-arm model.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LoadError {
+    /// The file could not be read.
+    Io {
+        /// The path as given.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// The text is not a URDF `<robot>` document.
+    NotUrdf {
+        /// The parser's message.
+        message: String,
+    },
+    /// The joints do not form a tree (a link with two parent joints, a joint naming a link
+    /// that does not exist, no root or several roots).
+    NotATree {
+        /// What is wrong, naming the element.
+        message: String,
+    },
+    /// A chosen base or tip link is not in the file.
+    UnknownLink {
+        /// `"base"` or `"tip"`.
+        role: &'static str,
+        /// The name asked for.
+        name: String,
+    },
+    /// The tip is not below the base.
+    TipNotBelowBase {
+        /// The base link.
+        base: String,
+        /// The tip link.
+        tip: String,
+    },
+    /// The tree below the base branches into several moving chains and no tip was chosen.
+    AmbiguousTip {
+        /// The link where the chains split.
+        branch_link: String,
+        /// The links each branch leads to: choose one as the tip.
+        candidates: Vec<String>,
+    },
+    /// A joint type zerog does not model on a fixed-base serial chain.
+    UnsupportedJoint {
+        /// The joint's name.
+        joint: String,
+        /// `"floating"`, `"planar"` or `"spherical"`.
+        kind: &'static str,
+    },
+    /// A mimic joint on the chain (its coordinate would not be independent).
+    MimicJoint {
+        /// The joint's name.
+        joint: String,
+        /// The joint it mimics.
+        mimics: String,
+    },
+    /// A link with a negative mass.
+    NegativeMass {
+        /// The link's name.
+        link: String,
+        /// Its mass [kg].
+        mass: f64,
+    },
+    /// A value that must be finite is NaN or infinite.
+    NonFinite {
+        /// The element, e.g. `link "link_2" <inertia ixx>`.
+        element: String,
+    },
+    /// A joint axis of zero length.
+    ZeroAxis {
+        /// The joint's name.
+        joint: String,
+    },
+    /// A negative friction or damping coefficient in `<dynamics>`.
+    NegativeFriction {
+        /// The joint's name.
+        joint: String,
+    },
+    /// No movable joint between base and tip.
+    NoMovableJoints {
+        /// The base link.
+        base: String,
+        /// The tip link.
+        tip: String,
+    },
+    /// The chain has a different number of joints than the model type asks for.
+    DofMismatch {
+        /// Joints the code was compiled for.
+        expected: usize,
+        /// Joints in the chain.
+        found: usize,
+    },
+}
+
+impl core::fmt::Display for LoadError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            LoadError::Io { path, message } => write!(f, "cannot read URDF file {path:?}: {message}"),
+            LoadError::NotUrdf { message } => {
+                write!(f, "not a URDF document (expected <robot> with <link> and <joint> elements): {message}")
+            }
+            LoadError::NotATree { message } => write!(f, "the URDF's joints do not form a tree: {message}"),
+            LoadError::UnknownLink { role, name } => {
+                write!(f, "the {role} link {name:?} is not in the URDF")
+            }
+            LoadError::TipNotBelowBase { base, tip } => {
+                write!(f, "tip link {tip:?} is not below base link {base:?}")
+            }
+            LoadError::AmbiguousTip {
+                branch_link,
+                candidates,
+            } => write!(
+                f,
+                "the chain branches at link {branch_link:?} into moving chains ending at {candidates:?}: choose a tip link"
+            ),
+            LoadError::UnsupportedJoint { joint, kind } => write!(
+                f,
+                "joint {joint:?} is {kind}: a fixed-base serial arm has only revolute, continuous, prismatic and fixed joints"
+            ),
+            LoadError::MimicJoint { joint, mimics } => write!(
+                f,
+                "joint {joint:?} mimics {mimics:?}: mimic joints on the chain are not supported (expected independent joints)"
+            ),
+            LoadError::NegativeMass { link, mass } => {
+                write!(f, "link {link:?} has mass {mass} kg: expected a mass >= 0")
+            }
+            LoadError::NonFinite { element } => write!(f, "{element} is not a finite number"),
+            LoadError::ZeroAxis { joint } => {
+                write!(f, "joint {joint:?} has a zero-length axis: expected a non-zero vector")
+            }
+            LoadError::NegativeFriction { joint } => write!(
+                f,
+                "joint {joint:?} has a negative <dynamics> friction or damping: expected values >= 0"
+            ),
+            LoadError::NoMovableJoints { base, tip } => {
+                write!(f, "no movable joint between base {base:?} and tip {tip:?}")
+            }
+            LoadError::DofMismatch { expected, found } => write!(
+                f,
+                "the chain has {found} movable joints but the model was asked for {expected}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+/// Something suspect in a URDF that still gives a usable model.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LoadWarning {
+    /// The rotational inertia about the centre of mass has a negative eigenvalue.
+    InertiaNotPositiveSemidefinite {
+        /// The link's name.
+        link: String,
+        /// The principal moments [kg m²], ascending.
+        principal_moments: [f64; 3],
+    },
+    /// The principal moments break the triangle inequality (`I1 + I2 >= I3`), which no real
+    /// mass distribution does.
+    InertiaTriangleInequality {
+        /// The link's name.
+        link: String,
+        /// The principal moments [kg m²], ascending.
+        principal_moments: [f64; 3],
+    },
+    /// `effort="0"`: the effort limit is unknown (not zero); no torque limit is set.
+    UnknownEffortLimit {
+        /// The joint's name.
+        joint: String,
+    },
+    /// `velocity="0"`: the velocity limit is unknown (not zero); none is set.
+    UnknownVelocityLimit {
+        /// The joint's name.
+        joint: String,
+    },
+    /// A movable joint off the chosen chain, locked at q = 0 and merged into its parent.
+    LockedJoint {
+        /// The joint's name.
+        joint: String,
+    },
+    /// A joint axis that was not of unit length, normalised.
+    AxisNormalised {
+        /// The joint's name.
+        joint: String,
+        /// Its length in the file.
+        length: f64,
+    },
+}
+
+impl core::fmt::Display for LoadWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            LoadWarning::InertiaNotPositiveSemidefinite {
+                link,
+                principal_moments,
+            } => write!(
+                f,
+                "link {link:?}: inertia is not positive semidefinite (principal moments {principal_moments:?} kg m²)"
+            ),
+            LoadWarning::InertiaTriangleInequality {
+                link,
+                principal_moments,
+            } => write!(
+                f,
+                "link {link:?}: principal moments {principal_moments:?} kg m² break the triangle inequality I1 + I2 >= I3"
+            ),
+            LoadWarning::UnknownEffortLimit { joint } => {
+                write!(f, "joint {joint:?}: effort=\"0\" read as an unknown effort limit")
+            }
+            LoadWarning::UnknownVelocityLimit { joint } => {
+                write!(f, "joint {joint:?}: velocity=\"0\" read as an unknown velocity limit")
+            }
+            LoadWarning::LockedJoint { joint } => {
+                write!(f, "joint {joint:?} is off the chain: locked at q = 0")
+            }
+            LoadWarning::AxisNormalised { joint, length } => {
+                write!(f, "joint {joint:?}: axis of length {length} normalised")
+            }
+        }
+    }
+}

@@ -1,0 +1,147 @@
+//! The joint-torque regressor `Y(q, q̇, q̈)` of equation (2): `τ = Y p` with 13 columns per link
+//! (DESIGN.md order), friction and armature included, so `Y p` equals equation (1) exactly.
+//!
+//! Cost: each body's 10 inertial columns are formed once in its own frame (the wrench a unit
+//! parameter produces, from the Newton–Euler accelerations), and each joint axis is expressed
+//! once per body it supports, so the work is O(n) wrench computations plus the O(n²)
+//! six-term dot products that fill the (block upper-triangular) output itself, instead of
+//! carrying ten wrenches through every ancestor frame.
+
+use nalgebra::{SVector, Vector3};
+
+use crate::kinematics::{body_motion, joint_placements, world_placements};
+use crate::model::{JointKind, Model};
+use crate::parameters::{PARAMETERS_PER_LINK, index};
+use crate::{Real, Workspace};
+
+/// `Y`, an `N × 13N` matrix, stored row by row: `rows[j][b][k]` is the torque at joint `j`
+/// per unit of parameter `k` of link `b`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Regressor<T: Real, const N: usize> {
+    /// `rows[j][b][k]`.
+    pub rows: [[[T; PARAMETERS_PER_LINK]; N]; N],
+}
+
+impl<T: Real, const N: usize> Default for Regressor<T, N> {
+    fn default() -> Self {
+        Self {
+            rows: [[[T::zero(); PARAMETERS_PER_LINK]; N]; N],
+        }
+    }
+}
+
+impl<T: Real, const N: usize> Regressor<T, N> {
+    /// Entry (row `j`, column `c`), with `c = 13·b + k`.
+    pub fn get(&self, j: usize, c: usize) -> T {
+        self.rows[j][c / PARAMETERS_PER_LINK][c % PARAMETERS_PER_LINK]
+    }
+
+    /// Row-major view of all `N·13N` entries.
+    pub fn as_row_major(&self) -> &[T] {
+        self.rows.as_flattened().as_flattened()
+    }
+
+    /// `Y p`.
+    pub fn apply(&self, p: &crate::Parameters<T, N>) -> SVector<T, N> {
+        let flat = p.as_slice();
+        SVector::from_fn(|j, _| {
+            self.rows[j]
+                .as_flattened()
+                .iter()
+                .zip(flat)
+                .fold(T::zero(), |acc, (y, p)| acc + *y * *p)
+        })
+    }
+}
+
+/// Unit-parameter wrenches of one body in its own frame: `(force, moment)` for the mass, the
+/// three first moments and the six inertia entries.
+struct BodyColumns<T: Real> {
+    force: [Vector3<T>; 4],
+    moment: [Vector3<T>; 10],
+}
+
+/// Fills `out` with `Y(q, q̇, q̈)`.
+pub fn regressor<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    ws: &mut Workspace<T, N>,
+    q: &SVector<T, N>,
+    qd: &SVector<T, N>,
+    qdd: &SVector<T, N>,
+    out: &mut Regressor<T, N>,
+) {
+    joint_placements(model, ws, q);
+    world_placements(ws);
+    body_motion(model, ws, qd, qdd);
+    let zero = T::zero();
+    for b in 0..N {
+        let columns = body_columns(&ws.omega[b], &ws.omega_dot[b], &ws.accel[b]);
+        let rotation_b = &ws.world_rotation[b];
+        let origin_b = &ws.world_translation[b];
+        for j in 0..N {
+            let row = &mut out.rows[j][b];
+            if j > b {
+                *row = [zero; PARAMETERS_PER_LINK];
+                continue;
+            }
+            let joint = model.joint(j);
+            let u = rotation_b.tr_mul(&(ws.world_rotation[j] * joint.axis));
+            // Joint j's unit motion seen from body b's origin, in body b's axes.
+            let (lin, ang) = match joint.kind {
+                JointKind::Revolute => {
+                    let d = rotation_b.tr_mul(&(origin_b - ws.world_translation[j]));
+                    (u.cross(&d), u)
+                }
+                JointKind::Prismatic => (u, Vector3::zeros()),
+            };
+            row[index::M] = lin.dot(&columns.force[0]);
+            for k in 1..4 {
+                row[k] = lin.dot(&columns.force[k]) + ang.dot(&columns.moment[k]);
+            }
+            for k in 4..10 {
+                row[k] = ang.dot(&columns.moment[k]);
+            }
+            row[index::IA] = zero;
+            row[index::FC] = zero;
+            row[index::FV] = zero;
+        }
+        let own = &mut out.rows[b][b];
+        own[index::IA] = qdd[b];
+        own[index::FC] = qd[b].sign_or_zero();
+        own[index::FV] = qd[b];
+    }
+}
+
+#[inline(always)]
+fn body_columns<T: Real>(w: &Vector3<T>, dw: &Vector3<T>, a: &Vector3<T>) -> BodyColumns<T> {
+    let z = T::zero();
+    let e = [
+        Vector3::new(T::one(), z, z),
+        Vector3::new(z, T::one(), z),
+        Vector3::new(z, z, T::one()),
+    ];
+    let mut force = [*a; 4];
+    let mut moment = [Vector3::zeros(); 10];
+    for k in 0..3 {
+        // h = e_k: f = ω̇×h + ω×(ω×h), n = h×a.
+        force[k + 1] = dw.cross(&e[k]) + w.cross(&w.cross(&e[k]));
+        moment[k + 1] = e[k].cross(a);
+    }
+    // n = B ω̇ + ω×(B ω) for the symmetric basis B of Ixx, Ixy, Ixz, Iyy, Iyz, Izz.
+    let basis = |x: &Vector3<T>| {
+        [
+            Vector3::new(x.x, z, z),
+            Vector3::new(x.y, x.x, z),
+            Vector3::new(x.z, z, x.x),
+            Vector3::new(z, x.y, z),
+            Vector3::new(z, x.z, x.y),
+            Vector3::new(z, z, x.z),
+        ]
+    };
+    let bdw = basis(dw);
+    let bw = basis(w);
+    for k in 0..6 {
+        moment[4 + k] = bdw[k] + w.cross(&bw[k]);
+    }
+    BodyColumns { force, moment }
+}

@@ -1,0 +1,62 @@
+//! The scalar type every algorithm is generic over: `f64` on the host, `f32` on a Cortex-M4F.
+
+use nalgebra::RealField;
+
+/// A real scalar the dynamics can run in. Implemented for `f32` and `f64`.
+pub trait Real: RealField + Copy + Default {
+    /// Converts from `f64`, rounding to the nearest representable value.
+    fn lit(x: f64) -> Self;
+    /// `true` for NaN.
+    #[inline(always)]
+    fn is_nan_value(self) -> bool {
+        self != self
+    }
+    /// Widens (or copies) to `f64`.
+    fn to_f64(self) -> f64;
+    /// Machine epsilon of the type.
+    fn machine_epsilon() -> Self;
+
+    /// The sign of `self` with `sign(0) = 0`, as Coulomb friction and the VS term need
+    /// (`f64::signum(0.0)` is 1.0, which would inject a torque at rest). NaN maps to 0.
+    #[inline(always)]
+    fn sign_or_zero(self) -> Self {
+        let zero = Self::zero();
+        if self > zero {
+            Self::one()
+        } else if self < zero {
+            -Self::one()
+        } else {
+            zero
+        }
+    }
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn lit(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn machine_epsilon() -> Self {
+        f64::EPSILON
+    }
+}
+
+impl Real for f32 {
+    #[inline(always)]
+    fn lit(x: f64) -> Self {
+        x as f32
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn machine_epsilon() -> Self {
+        f32::EPSILON
+    }
+}

@@ -1,0 +1,91 @@
+//! Small pieces of 3-D algebra the algorithms share: rotations about a joint axis, skew
+//! matrices, and moving a rigid body's inertia from one frame to another. Everything works on
+//! 3-vectors and 3×3 rotations rather than 6×6 spatial matrices, which is where the speed of a
+//! serial-chain recursion comes from.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::Real;
+
+/// The cross-product matrix: `skew(a) * b == a × b`.
+#[inline(always)]
+pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
+}
+
+/// Which coordinate axis a joint turns or slides along. Axis-aligned joints (nearly all real
+/// arms) get a rotation with four non-trivial entries instead of a full Rodrigues formula.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AxisKind {
+    /// `+x`
+    X,
+    /// `+y`
+    Y,
+    /// `+z`
+    Z,
+    /// Any other unit vector.
+    General,
+}
+
+impl AxisKind {
+    /// Classifies a unit axis; only exact `+x`, `+y`, `+z` are specialised.
+    pub fn of<T: Real>(axis: &Vector3<T>) -> Self {
+        let (o, z) = (T::one(), T::zero());
+        if axis.x == o && axis.y == z && axis.z == z {
+            AxisKind::X
+        } else if axis.x == z && axis.y == o && axis.z == z {
+            AxisKind::Y
+        } else if axis.x == z && axis.y == z && axis.z == o {
+            AxisKind::Z
+        } else {
+            AxisKind::General
+        }
+    }
+}
+
+/// The rotation by angle `θ` (given as `sin θ`, `cos θ`) about the unit `axis`.
+#[inline(always)]
+pub fn axis_rotation<T: Real>(kind: AxisKind, axis: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
+    let (o, z) = (T::one(), T::zero());
+    match kind {
+        AxisKind::X => Matrix3::new(o, z, z, z, c, -s, z, s, c),
+        AxisKind::Y => Matrix3::new(c, z, s, z, o, z, -s, z, c),
+        AxisKind::Z => Matrix3::new(c, -s, z, s, c, z, z, z, o),
+        AxisKind::General => {
+            // Rodrigues: c·1 + s·[a×] + (1 − c)·a aᵀ.
+            let t = o - c;
+            let (x, y, w) = (axis.x, axis.y, axis.z);
+            Matrix3::new(
+                c + t * x * x,
+                t * x * y - s * w,
+                t * x * w + s * y,
+                t * x * y + s * w,
+                c + t * y * y,
+                t * y * w - s * x,
+                t * x * w - s * y,
+                t * y * w + s * x,
+                c + t * w * w,
+            )
+        }
+    }
+}
+
+/// The URDF `rpy` convention: fixed-axis roll about x, then pitch about y, then yaw about z,
+/// i.e. `R = Rz(yaw) · Ry(pitch) · Rx(roll)`.
+pub fn rpy_to_rotation<T: Real>(roll: T, pitch: T, yaw: T) -> Matrix3<T> {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
+    Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
