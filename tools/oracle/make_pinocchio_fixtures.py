@@ -9,6 +9,8 @@ tools/oracle/requirements.txt installed:
 Everything under crates/dynamics/tests/fixtures/ is rewritten: one JSON file per
 robot, the URDF copies under urdf/, the example-robot-data licence files and
 README.md. The output is deterministic (a fixed numpy seed per robot).
+Hand-written URDFs (source "fixture", e.g. urdf/synthetic7.urdf) are inputs, not
+outputs: they live in the fixtures directory and are kept.
 
 Conventions (zerog's model):
 - fixed base; the chain runs from `base` (the URDF root link) to `tip`; every
@@ -39,8 +41,9 @@ QDD_MAX = 5.0
 TOL = 1e-9
 MOVABLE = ("revolute", "continuous", "prismatic")
 
-# name, source ("erd" = example-robot-data robots dir, "repo" = repository root),
-# path inside the source, tip link, seed, armature upper bound, tau scale.
+# name, source ("erd" = example-robot-data robots dir, "repo" = repository root,
+# "fixture" = hand-written URDF kept in the fixtures dir), path inside the source,
+# tip link, seed, armature upper bound, tau scale.
 ROBOTS = [
     dict(robot="kr210", source="repo", path="crates/dynamics/data/kr210l150.urdf",
          tip="tool0", seed=210, armature_max=20.0, tau_scale=5000.0),
@@ -60,6 +63,10 @@ ROBOTS = [
          tip="gripperStator", seed=1, armature_max=0.5, tau_scale=10.0),
     dict(robot="so100", source="erd", path="so_arm_description/urdf/so100.urdf",
          tip="gripper", seed=100, armature_max=0.5, tau_scale=10.0),
+    # Synthetic test robot (see the comment at the top of its URDF): the tip must be
+    # given, the off-path revolute aux_joint makes "the single moving leaf" ambiguous.
+    dict(robot="synthetic7", source="fixture", path="urdf/synthetic7.urdf",
+         tip="tool", seed=4207, armature_max=0.5, tau_scale=20.0),
 ]
 
 # Upstream and licence of each example-robot-data description, as stated in the
@@ -377,6 +384,8 @@ def write_readme(results, skipped, versions):
         if r["source"] == "erd":
             origin = (f"example-robot-data {versions['example-robot-data']} (PyPI), "
                       f"`cmeel.prefix/share/example-robot-data/robots/{r['path']}`, copied byte for byte")
+        elif r["source"] == "fixture":
+            origin = "hand-written for this repository (synthetic test robot, no upstream; kept, not regenerated)"
         else:
             origin = f"this repository, `{r['path']}` (see `KR210_README.md` there)"
         cont = [n for n, c in zip(r["joint_names"], r["continuous"]) if c]
@@ -421,7 +430,7 @@ def write_readme(results, skipped, versions):
              "aba = solve(M, tau - nle), rnea = M qdd + C qd + G, G = rnea(q, 0, 0), Y p + armature qdd = rnea.")
     L.append(f"- States: {N_STATES} per robot; q uniform in `q_sample_range` (the URDF limits; [-pi, pi] for "
              "continuous joints and for limits spanning a full turn or more), qd uniform in +-min(2, velocity limit), "
-             f"qdd uniform in +-{QDD_MAX:g}, tau uniform in +-`tau_scale` (10 N m; 5000 N m for the KR210). "
+             f"qdd uniform in +-{QDD_MAX:g}, tau uniform in +-`tau_scale` (10 N m; 5000 N m for the KR210, 20 N m for synthetic7). "
              "Armature uniform in [0, 0.5] kg m^2 ([0, 20] for the KR210). Gravity [0, 0, -9.81].")
     L.append("- Besides the schema fields each JSON carries informative sampling metadata: `seed`, `q_sample_range`, "
              "`qd_sample_max`, `qdd_sample_max`, `tau_scale`.")
@@ -435,6 +444,13 @@ def write_readme(results, skipped, versions):
     L.append("- so100: the joint `gripper` (moving the `jaw` link) has the same name as the link `gripper` (the tip). "
              "Pinocchio 4.1's `buildReducedModel` aborts on that name clash, so the generator renames the joint inside the "
              "Pinocchio model before locking it; the URDF copy is unchanged.")
+    L.append("- synthetic7: hand-written URDF (`urdf/synthetic7.urdf`, described in its header comment) covering what the "
+             "real arms do not: two prismatic joints (`j2` early, `j6` late), a continuous joint (`j4`), axes that are not "
+             "axis-aligned (`j4`, `j6`, `j7`) and one along -z (`j3`), non-zero rpy in joint and inertial origins, full "
+             "inertia tensors, a massive link on a fixed joint between `j3` and `j4`, a massive fixed side branch off "
+             "`link3`, an off-path revolute `aux_joint` (massive child with a massive fixed grandchild) off `link5`, locked "
+             "at 0, a massless flange and a massive tool on fixed joints after `j7`, and `<dynamics>` tags. The tip `tool` "
+             "is given explicitly: because of `aux_joint` the tree has two moving leaves.")
     L.append("- Pinocchio 4.1's `crba` already returns the full symmetric matrix; symmetrising from the upper triangle changes nothing.")
     L.append("- Pinocchio keeps the root link's inertia (and links fixed to it) on the universe body; it is not a joint body.")
     L.append("")
@@ -445,9 +461,15 @@ def main():
     versions = {"example-robot-data": importlib.metadata.version("example-robot-data")}
     erd = erd_robots_dir()
     (FIXTURES / "urdf").mkdir(parents=True, exist_ok=True)
-    # Start from a clean fixtures directory: remove what a previous run wrote.
+    # Start from a clean fixtures directory: remove what a previous run wrote
+    # (but not the hand-written URDFs, which are inputs).
+    keep = {(FIXTURES / s["path"]).resolve() for s in ROBOTS if s["source"] == "fixture"}
+    for s in ROBOTS:
+        if s["source"] == "fixture" and not (FIXTURES / s["path"]).is_file():
+            fail(f"hand-written URDF {FIXTURES / s['path']} missing")
     for f in list(FIXTURES.glob("*.json")) + list((FIXTURES / "urdf").glob("*")):
-        f.unlink()
+        if f.resolve() not in keep:
+            f.unlink()
     written = []
 
     def copy(src, dst):
@@ -463,6 +485,9 @@ def main():
         if spec["source"] == "erd":
             src = erd / spec["path"]
             urdf_rel = f"urdf/{robot}.urdf"
+            urdf_path = FIXTURES / urdf_rel
+        elif spec["source"] == "fixture":
+            urdf_rel = spec["path"]
             urdf_path = FIXTURES / urdf_rel
         else:
             urdf_path = REPO / spec["path"]

@@ -167,3 +167,9 @@ fn z1() {
 fn so100() {
     compare::<5>("so100");
 }
+#[test]
+fn synthetic7() {
+    // Hand-written: prismatic joints, unaligned axes, rpy everywhere, fixed links between
+    // movable joints, a fixed side branch and a locked off-chain joint.
+    compare::<7>("synthetic7");
+}
