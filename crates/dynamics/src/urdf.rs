@@ -68,6 +68,7 @@ impl RobotDescription {
 
     /// Reads URDF text.
     pub fn from_urdf_str(text: &str, selection: &ChainSelection<'_>) -> Result<Self, LoadError> {
+        check_root_is_robot(text)?;
         let robot = urdf_rs::read_from_string(text).map_err(|e| LoadError::NotUrdf {
             message: e.to_string(),
         })?;
@@ -108,6 +109,39 @@ impl<T: Real, const N: usize> Model<T, N> {
     /// The default chain of a URDF file.
     pub fn from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Self, LoadError> {
         RobotDescription::from_urdf_file(path, &ChainSelection::default())?.to_model()
+    }
+}
+
+/// urdf-rs reads any XML root as a robot; a URDF's root element must be `<robot>`.
+fn check_root_is_robot(text: &str) -> Result<(), LoadError> {
+    let mut rest = text.trim_start_matches('\u{feff}').trim_start();
+    // Skip the XML declaration, processing instructions, comments and a doctype.
+    loop {
+        let skip = if rest.starts_with("<?") {
+            rest.find("?>").map(|e| e + 2)
+        } else if rest.starts_with("<!--") {
+            rest.find("-->").map(|e| e + 3)
+        } else if rest.starts_with("<!") {
+            rest.find('>').map(|e| e + 1)
+        } else {
+            break;
+        };
+        match skip {
+            Some(n) => rest = rest[n..].trim_start(),
+            None => break,
+        }
+    }
+    let root_is_robot = rest
+        .strip_prefix("<robot")
+        .and_then(|r| r.chars().next())
+        .is_some_and(|c| c.is_whitespace() || c == '>' || c == '/');
+    if root_is_robot {
+        Ok(())
+    } else {
+        let found: String = rest.chars().take(40).collect();
+        Err(LoadError::NotUrdf {
+            message: format!("the root element must be <robot>, found {found:?}"),
+        })
     }
 }
 
