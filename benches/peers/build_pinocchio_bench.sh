@@ -17,8 +17,10 @@
 #
 # Flags: plain -O3 -DNDEBUG, and NO -march=native: zerog's Rust side is built
 # for Rust's default target (x86-64 baseline, SSE2), so the C++ side gets the
-# same instruction set for a fair comparison. Set CXXFLAGS_EXTRA to add flags
-# (e.g. CXXFLAGS_EXTRA=-march=native for an experiment).
+# same instruction set for a fair comparison. (-march=native is also unsafe
+# here: on an AVX-512 machine it raises Eigen's alignment to 64 bytes, which no
+# longer matches the 16-byte layout libpinocchio_parsers was built with, and the
+# binary segfaults while parsing the URDF.) CXXFLAGS_EXTRA adds flags.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"

@@ -12,6 +12,10 @@
 //   pinocchio version 4.1.0
 //   pinocchio <algo> <ns_per_call> <checksum>
 //
+// checksum: over one pass over all states, the sum of each output's digest
+// (the sum of a vector's entries; the sum of a matrix's first row), so that
+// the work cannot be optimised away and two builds can be compared.
+//
 // STATES_FILE: first line "dof nstates", then one line per state with 4*dof
 // doubles "q qd qdd tau" in zerog's coordinates. A continuous joint has ONE
 // angle theta there; Pinocchio's unbounded revolute joint wants
@@ -176,7 +180,8 @@ namespace
   }
 
   // Times the algorithm: R repeats of K passes over all states; returns the
-  // median ns per call and accumulates the outputs' digests into checksum.
+  // median ns per call; checksum gets the sum of the outputs' digests over
+  // one pass over all states.
   template<typename F>
   double time_algo(F && f, std::size_t nstates, long iters, int repeats, double seconds, double & checksum)
   {
@@ -189,10 +194,12 @@ namespace
           escape(&cs);
         }
     };
-    // warm-up and calibration
+    // Warm-up and calibration pass; its digest (one pass over all states) is
+    // the reported checksum, so it does not depend on K.
     double t0 = now_ns();
     pass(1);
     double one = std::max(now_ns() - t0, 1.0);
+    checksum = cs;
     if (iters <= 0)
     {
       double budget = seconds * 1e9 / repeats;
@@ -207,7 +214,7 @@ namespace
       double b = now_ns();
       per_call.push_back((b - a) / ((double)iters * (double)nstates));
     }
-    checksum = cs; // digest of the last repeat: iters passes over all states
+    escape(&cs);
     std::sort(per_call.begin(), per_call.end());
     const std::size_t m = per_call.size();
     return m % 2 ? per_call[m / 2] : 0.5 * (per_call[m / 2 - 1] + per_call[m / 2]);

@@ -13,7 +13,7 @@ use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
 use crate::kinematics::{joint_placements, world_placements};
 use crate::model::{JointKind, Model};
-use crate::spatial::skew;
+use crate::spatial::{cross, skew};
 use crate::{Real, Workspace};
 
 /// `C(q, q̇)`, Christoffel-consistent.
@@ -36,9 +36,7 @@ pub fn coriolis_matrix<T: Real, const N: usize>(
         let joint = model.joint(k);
         let u = ws.world_rotation[k] * joint.axis;
         let s = match joint.kind {
-            JointKind::Revolute => {
-                join(&ws.world_translation[k].cross(&u), &u)
-            }
+            JointKind::Revolute => join(&cross(&ws.world_translation[k], &u), &u),
             JointKind::Prismatic => join(&u, &Vector3::zeros()),
         };
         velocity += s * qd[k];
@@ -53,14 +51,13 @@ pub fn coriolis_matrix<T: Real, const N: usize>(
     let half = T::lit(0.5);
     for m in (0..N).rev() {
         let body = &model.joint(m).body;
-        let inertia = spatial_inertia(
-            &body.transformed(&ws.world_rotation[m], &ws.world_translation[m]),
-        );
+        let inertia =
+            spatial_inertia(&body.transformed(&ws.world_rotation[m], &ws.world_translation[m]));
         let v = &velocities[m];
         let momentum = inertia * v;
-        composite_b +=
-            (force_cross(v) * inertia - inertia * motion_cross_matrix(v) + force_cross_bar(&momentum))
-                * half;
+        composite_b += (force_cross(v) * inertia - inertia * motion_cross_matrix(v)
+            + force_cross_bar(&momentum))
+            * half;
         composite_inertia += inertia;
 
         let s = &axes[m];
@@ -97,7 +94,7 @@ fn parts<T: Real>(x: &Vector6<T>) -> (Vector3<T>, Vector3<T>) {
 fn motion_cross<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> Vector6<T> {
     let (av, aw) = parts(a);
     let (bv, bw) = parts(b);
-    join(&(aw.cross(&bv) + av.cross(&bw)), &aw.cross(&bw))
+    join(&(cross(&aw, &bv) + cross(&av, &bw)), &cross(&aw, &bw))
 }
 
 fn blocks<T: Real>(

@@ -5,6 +5,7 @@ use nalgebra::SVector;
 use crate::kinematics::{joint_placements, world_placements};
 use crate::mass_matrix::mass_matrix;
 use crate::model::Model;
+use crate::spatial::dot;
 use crate::{Real, Workspace};
 
 /// Kinetic energy `½ q̇ᵀ M(q) q̇` (the armature's rotor energy included).
@@ -32,7 +33,7 @@ pub fn potential_energy<T: Real, const N: usize>(
         let b = &model.joint(i).body;
         // m·c in the base frame is R h + m p.
         let moment = ws.world_rotation[i] * b.first_moment + ws.world_translation[i] * b.mass;
-        v -= g.dot(&moment);
+        v -= dot(&g, &moment);
     }
     v
 }

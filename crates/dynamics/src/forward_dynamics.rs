@@ -7,7 +7,7 @@ use nalgebra::SVector;
 use crate::kinematics::{body_motion, joint_placements};
 use crate::mass_matrix::mass_matrix_from_placements;
 use crate::model::Model;
-use crate::rnea::joint_torques_from_forces;
+use crate::rnea::{body_wrenches, joint_torques_from_forces};
 use crate::{Real, Workspace};
 
 /// Why forward dynamics has no answer.
@@ -43,13 +43,7 @@ pub fn forward_dynamics<T: Real, const N: usize>(
     let zero = SVector::<T, N>::zeros();
     // Bias torques C q̇ + G: Newton–Euler with q̈ = 0, on the placements just computed.
     body_motion(model, ws, qd, &zero);
-    for i in 0..N {
-        let b = &model.joint(i).body;
-        let (w, dw, a) = (&ws.omega[i], &ws.omega_dot[i], &ws.accel[i]);
-        let h = &b.first_moment;
-        ws.force[i] = a * b.mass + dw.cross(h) + w.cross(&w.cross(h));
-        ws.moment[i] = b.inertia * dw + w.cross(&(b.inertia * w)) + h.cross(a);
-    }
+    body_wrenches(model, ws);
     let bias = joint_torques_from_forces(model, ws, &zero);
     let m = mass_matrix_from_placements(model, ws);
     let rhs = tau - bias;

@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
-use crate::spatial::skew;
+use crate::spatial::{compose, dot, rotate, skew};
 
 /// A rigid body's inertial parameters, expressed in (and about the origin of) some frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,15 +68,30 @@ impl<T: Real> BodyInertia<T> {
     /// The same body seen from a parent frame in which this frame has orientation `rotation`
     /// and origin `translation`.
     pub fn transformed(&self, rotation: &Matrix3<T>, translation: &Vector3<T>) -> Self {
-        let h = rotation * self.first_moment;
-        let rotated = rotation * self.inertia * rotation.transpose();
-        // Shifting the reference point by r adds −[r×][h×] − [h×][r×] − m [r×]².
-        let sr = skew(translation);
-        let sh = skew(&h);
-        let shift = -(sr * sh + sh * sr + sr * sr * self.mass);
+        let h = rotate(rotation, &self.first_moment);
+        let rotated = compose(&compose(rotation, &self.inertia), &rotation.transpose());
+        // Shifting the reference point by r adds −[r×][h×] − [h×][r×] − m[r×]², which is
+        // (2 r·h + m|r|²)·1 − r hᵀ − h rᵀ − m r rᵀ: symmetric, formed entry by entry.
+        let r = translation;
+        let m = self.mass;
+        let diagonal = (dot(&r, &h) + dot(&r, &h)) + r.dot(r) * m;
+        let entry = |a: usize, b: usize| -(r[a] * h[b] + h[a] * r[b] + m * r[a] * r[b]);
+        let (xx, yy, zz) = (entry(0, 0), entry(1, 1), entry(2, 2));
+        let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));
+        let shift = Matrix3::new(
+            diagonal + xx,
+            xy,
+            xz,
+            xy,
+            diagonal + yy,
+            yz,
+            xz,
+            yz,
+            diagonal + zz,
+        );
         Self {
-            mass: self.mass,
-            first_moment: h + translation * self.mass,
+            mass: m,
+            first_moment: h + r * m,
             inertia: rotated + shift,
         }
     }
@@ -93,8 +108,8 @@ impl<T: Real> BodyInertia<T> {
     /// The 4×4 pseudo-inertia `[[½tr(I)1 − I, h], [hᵀ, m]]`; the body is physically
     /// consistent exactly when it is positive semidefinite.
     pub fn pseudo_inertia(&self) -> nalgebra::Matrix4<T> {
-        let half_trace = (self.inertia[(0, 0)] + self.inertia[(1, 1)] + self.inertia[(2, 2)])
-            * T::lit(0.5);
+        let half_trace =
+            (self.inertia[(0, 0)] + self.inertia[(1, 1)] + self.inertia[(2, 2)]) * T::lit(0.5);
         let sigma = Matrix3::identity() * half_trace - self.inertia;
         let mut j = nalgebra::Matrix4::zeros();
         j.fixed_view_mut::<3, 3>(0, 0).copy_from(&sigma);

@@ -4,7 +4,7 @@
 use nalgebra::{SVector, Vector3};
 
 use crate::model::{JointKind, Model};
-use crate::spatial::axis_rotation;
+use crate::spatial::{axis_rotation, compose, cross, rotate, unrotate};
 use crate::{Real, Workspace};
 
 /// Fills `ws.rotation[i]` and `ws.translation[i]`: the pose of body `i` in body `i − 1`.
@@ -19,18 +19,19 @@ pub(crate) fn joint_placements<T: Real, const N: usize>(
         let shape = model.shape(i);
         match joint.kind {
             JointKind::Revolute => {
-                let (s, c) = q[i].sin_cos();
+                let (s, c) = q[i].joint_sin_cos();
                 let turn = axis_rotation(shape.axis_kind, &joint.axis, s, c);
                 ws.rotation[i] = if shape.rotation_is_identity {
                     turn
                 } else {
-                    joint.rotation * turn
+                    compose(&joint.rotation, &turn)
                 };
                 ws.translation[i] = joint.translation;
             }
             JointKind::Prismatic => {
                 ws.rotation[i] = joint.rotation;
-                ws.translation[i] = joint.translation + joint.rotation * (joint.axis * q[i]);
+                ws.translation[i] =
+                    joint.translation + rotate(&joint.rotation, &(joint.axis * q[i]));
             }
         }
     }
@@ -42,8 +43,8 @@ pub(crate) fn world_placements<T: Real, const N: usize>(ws: &mut Workspace<T, N>
     let mut rotation = nalgebra::Matrix3::identity();
     let mut origin = Vector3::zeros();
     for i in 0..N {
-        origin += rotation * ws.translation[i];
-        rotation *= ws.rotation[i];
+        origin += rotate(&rotation, &ws.translation[i]);
+        rotation = compose(&rotation, &ws.rotation[i]);
         ws.world_rotation[i] = rotation;
         ws.world_translation[i] = origin;
     }
@@ -80,22 +81,22 @@ pub(crate) fn body_motion<T: Real, const N: usize>(
         let e = &ws.rotation[i];
         let r = &ws.translation[i];
         // Acceleration of this body's origin, still in the parent's axes.
-        let accel_parent = accel + omega_dot.cross(r) + omega.cross(&omega.cross(r));
-        let omega_in = e.tr_mul(&omega);
-        let omega_dot_in = e.tr_mul(&omega_dot);
-        let accel_in = e.tr_mul(&accel_parent);
+        let accel_parent = accel + omega_dot.cross(r) + cross(&omega, &omega.cross(r));
+        let omega_in = unrotate(&e, &omega);
+        let omega_dot_in = unrotate(&e, &omega_dot);
+        let accel_in = unrotate(&e, &accel_parent);
         let axis = &joint.axis;
         match joint.kind {
             JointKind::Revolute => {
                 let spin = axis * qd[i];
                 omega = omega_in + spin;
-                omega_dot = omega_dot_in + omega_in.cross(&spin) + axis * qdd[i];
+                omega_dot = omega_dot_in + cross(&omega_in, &spin) + axis * qdd[i];
                 accel = accel_in;
             }
             JointKind::Prismatic => {
                 omega = omega_in;
                 omega_dot = omega_dot_in;
-                accel = accel_in + omega_in.cross(&(axis * qd[i])) * two + axis * qdd[i];
+                accel = accel_in + cross(&omega_in, &(axis * qd[i])) * two + axis * qdd[i];
             }
         }
         ws.omega[i] = omega;

@@ -30,6 +30,7 @@ mod rnea;
 mod scalar;
 pub mod simulate;
 pub mod spatial;
+mod trig;
 mod workspace;
 
 #[cfg(feature = "std")]

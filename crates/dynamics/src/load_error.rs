@@ -102,11 +102,18 @@ pub enum LoadError {
 impl core::fmt::Display for LoadError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            LoadError::Io { path, message } => write!(f, "cannot read URDF file {path:?}: {message}"),
-            LoadError::NotUrdf { message } => {
-                write!(f, "not a URDF document (expected <robot> with <link> and <joint> elements): {message}")
+            LoadError::Io { path, message } => {
+                write!(f, "cannot read URDF file {path:?}: {message}")
             }
-            LoadError::NotATree { message } => write!(f, "the URDF's joints do not form a tree: {message}"),
+            LoadError::NotUrdf { message } => {
+                write!(
+                    f,
+                    "not a URDF document (expected <robot> with <link> and <joint> elements): {message}"
+                )
+            }
+            LoadError::NotATree { message } => {
+                write!(f, "the URDF's joints do not form a tree: {message}")
+            }
             LoadError::UnknownLink { role, name } => {
                 write!(f, "the {role} link {name:?} is not in the URDF")
             }
@@ -133,7 +140,10 @@ impl core::fmt::Display for LoadError {
             }
             LoadError::NonFinite { element } => write!(f, "{element} is not a finite number"),
             LoadError::ZeroAxis { joint } => {
-                write!(f, "joint {joint:?} has a zero-length axis: expected a non-zero vector")
+                write!(
+                    f,
+                    "joint {joint:?} has a zero-length axis: expected a non-zero vector"
+                )
             }
             LoadError::NegativeFriction { joint } => write!(
                 f,
@@ -212,10 +222,16 @@ impl core::fmt::Display for LoadWarning {
                 "link {link:?}: principal moments {principal_moments:?} kg m² break the triangle inequality I1 + I2 >= I3"
             ),
             LoadWarning::UnknownEffortLimit { joint } => {
-                write!(f, "joint {joint:?}: effort=\"0\" read as an unknown effort limit")
+                write!(
+                    f,
+                    "joint {joint:?}: effort=\"0\" read as an unknown effort limit"
+                )
             }
             LoadWarning::UnknownVelocityLimit { joint } => {
-                write!(f, "joint {joint:?}: velocity=\"0\" read as an unknown velocity limit")
+                write!(
+                    f,
+                    "joint {joint:?}: velocity=\"0\" read as an unknown velocity limit"
+                )
             }
             LoadWarning::LockedJoint { joint } => {
                 write!(f, "joint {joint:?} is off the chain: locked at q = 0")

@@ -173,7 +173,13 @@ impl<T: Real, const N: usize> Model<T, N> {
                 }
                 ok
             };
-            if !finite(&mut j.rotation.iter().copied().chain(j.translation.iter().copied())) {
+            if !finite(
+                &mut j
+                    .rotation
+                    .iter()
+                    .copied()
+                    .chain(j.translation.iter().copied()),
+            ) {
                 return Err(ModelError::NonFinite {
                     joint: i,
                     what: "the joint origin",

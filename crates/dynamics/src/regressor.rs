@@ -12,6 +12,7 @@ use nalgebra::{SVector, Vector3};
 use crate::kinematics::{body_motion, joint_placements, world_placements};
 use crate::model::{JointKind, Model};
 use crate::parameters::{PARAMETERS_PER_LINK, index};
+use crate::spatial::{cross, dot, rotate, unrotate};
 use crate::{Real, Workspace};
 
 /// `Y`, an `N × 13N` matrix, stored row by row: `rows[j][b][k]` is the torque at joint `j`
@@ -85,21 +86,21 @@ pub fn regressor<T: Real, const N: usize>(
                 continue;
             }
             let joint = model.joint(j);
-            let u = rotation_b.tr_mul(&(ws.world_rotation[j] * joint.axis));
+            let u = unrotate(&rotation_b, &rotate(&ws.world_rotation[j], &joint.axis));
             // Joint j's unit motion seen from body b's origin, in body b's axes.
             let (lin, ang) = match joint.kind {
                 JointKind::Revolute => {
-                    let d = rotation_b.tr_mul(&(origin_b - ws.world_translation[j]));
-                    (u.cross(&d), u)
+                    let d = unrotate(&rotation_b, &(origin_b - ws.world_translation[j]));
+                    (cross(&u, &d), u)
                 }
                 JointKind::Prismatic => (u, Vector3::zeros()),
             };
-            row[index::M] = lin.dot(&columns.force[0]);
+            row[index::M] = dot(&lin, &columns.force[0]);
             for k in 1..4 {
-                row[k] = lin.dot(&columns.force[k]) + ang.dot(&columns.moment[k]);
+                row[k] = dot(&lin, &columns.force[k]) + dot(&ang, &columns.moment[k]);
             }
             for k in 4..10 {
-                row[k] = ang.dot(&columns.moment[k]);
+                row[k] = dot(&ang, &columns.moment[k]);
             }
             row[index::IA] = zero;
             row[index::FC] = zero;
@@ -124,7 +125,7 @@ fn body_columns<T: Real>(w: &Vector3<T>, dw: &Vector3<T>, a: &Vector3<T>) -> Bod
     let mut moment = [Vector3::zeros(); 10];
     for k in 0..3 {
         // h = e_k: f = ω̇×h + ω×(ω×h), n = h×a.
-        force[k + 1] = dw.cross(&e[k]) + w.cross(&w.cross(&e[k]));
+        force[k + 1] = cross(&dw, &e[k]) + cross(&w, &cross(&w, &e[k]));
         moment[k + 1] = e[k].cross(a);
     }
     // n = B ω̇ + ω×(B ω) for the symmetric basis B of Ixx, Ixy, Ixz, Iyy, Iyz, Izz.
@@ -141,7 +142,7 @@ fn body_columns<T: Real>(w: &Vector3<T>, dw: &Vector3<T>, a: &Vector3<T>) -> Bod
     let bdw = basis(dw);
     let bw = basis(w);
     for k in 0..6 {
-        moment[4 + k] = bdw[k] + w.cross(&bw[k]);
+        moment[4 + k] = bdw[k] + cross(&w, &bw[k]);
     }
     BodyColumns { force, moment }
 }

@@ -6,6 +6,7 @@ use nalgebra::SVector;
 
 use crate::kinematics::{body_motion, joint_placements};
 use crate::model::{JointKind, Model};
+use crate::spatial::{cross, dot, rotate};
 use crate::{Real, Workspace};
 
 /// `M(q) q̈ + C(q, q̇) q̇ + G(q)`: the joint torques that produce `qdd` at state (`q`, `qd`),
@@ -19,16 +20,24 @@ pub fn rnea<T: Real, const N: usize>(
 ) -> SVector<T, N> {
     joint_placements(model, ws, q);
     body_motion(model, ws, qd, qdd);
+    body_wrenches(model, ws);
+    joint_torques_from_forces(model, ws, qdd)
+}
+
+/// Newton and Euler about each body's origin, from the accelerations in `ws`:
+/// `f = m a + ω̇×h + ω×(ω×h)`, `n = I ω̇ + ω×(I ω) + h×a`.
+#[inline(always)]
+pub(crate) fn body_wrenches<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    ws: &mut Workspace<T, N>,
+) {
     for i in 0..N {
         let b = &model.joint(i).body;
         let (w, dw, a) = (&ws.omega[i], &ws.omega_dot[i], &ws.accel[i]);
         let h = &b.first_moment;
-        // Newton and Euler about the body origin: f = m a + ω̇×h + ω×(ω×h),
-        // n = I ω̇ + ω×(I ω) + h×a.
-        ws.force[i] = a * b.mass + dw.cross(h) + w.cross(&w.cross(h));
-        ws.moment[i] = b.inertia * dw + w.cross(&(b.inertia * w)) + h.cross(a);
+        ws.force[i] = a * b.mass + cross(dw, h) + cross(w, &cross(w, h));
+        ws.moment[i] = rotate(&b.inertia, dw) + cross(w, &rotate(&b.inertia, w)) + cross(h, a);
     }
-    joint_torques_from_forces(model, ws, qdd)
 }
 
 /// The inward pass (eq. 33–35): accumulates each body's wrench into its parent and projects it
@@ -44,12 +53,12 @@ pub(crate) fn joint_torques_from_forces<T: Real, const N: usize>(
         let joint = model.joint(i);
         let (f, n) = (ws.force[i], ws.moment[i]);
         tau[i] = match joint.kind {
-            JointKind::Revolute => joint.axis.dot(&n),
-            JointKind::Prismatic => joint.axis.dot(&f),
+            JointKind::Revolute => dot(&joint.axis, &n),
+            JointKind::Prismatic => dot(&joint.axis, &f),
         } + joint.drive.armature * qdd[i];
         if i > 0 {
-            let f_parent = ws.rotation[i] * f;
-            let n_parent = ws.rotation[i] * n + ws.translation[i].cross(&f_parent);
+            let f_parent = rotate(&ws.rotation[i], &f);
+            let n_parent = rotate(&ws.rotation[i], &n) + cross(&ws.translation[i], &f_parent);
             ws.force[i - 1] += f_parent;
             ws.moment[i - 1] += n_parent;
         }

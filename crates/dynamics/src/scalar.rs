@@ -16,6 +16,9 @@ pub trait Real: RealField + Copy + Default {
     /// Machine epsilon of the type.
     fn machine_epsilon() -> Self;
 
+    /// `(sin self, cos self)` at a cost independent of the value (see `trig`).
+    fn joint_sin_cos(self) -> (Self, Self);
+
     /// The sign of `self` with `sign(0) = 0`, as Coulomb friction and the VS term need
     /// (`f64::signum(0.0)` is 1.0, which would inject a torque at rest). NaN maps to 0.
     #[inline(always)]
@@ -44,6 +47,10 @@ impl Real for f64 {
     fn machine_epsilon() -> Self {
         f64::EPSILON
     }
+    #[inline(always)]
+    fn joint_sin_cos(self) -> (Self, Self) {
+        crate::trig::sin_cos_f64(self)
+    }
 }
 
 impl Real for f32 {
@@ -58,5 +65,9 @@ impl Real for f32 {
     #[inline(always)]
     fn machine_epsilon() -> Self {
         f32::EPSILON
+    }
+    #[inline(always)]
+    fn joint_sin_cos(self) -> (Self, Self) {
+        crate::trig::sin_cos_f32(self)
     }
 }

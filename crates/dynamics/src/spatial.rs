@@ -89,3 +89,49 @@ pub fn rpy_to_rotation<T: Real>(roll: T, pitch: T, yaw: T) -> Matrix3<T> {
         cp * cr,
     )
 }
+
+/// `R v`, written out: nalgebra's generic product keeps loop bookkeeping that the recursions
+/// pay for at every joint.
+#[inline(always)]
+pub fn rotate<T: Real>(r: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        r[(0, 0)] * v.x + r[(0, 1)] * v.y + r[(0, 2)] * v.z,
+        r[(1, 0)] * v.x + r[(1, 1)] * v.y + r[(1, 2)] * v.z,
+        r[(2, 0)] * v.x + r[(2, 1)] * v.y + r[(2, 2)] * v.z,
+    )
+}
+
+/// `Rᵀ v`, written out.
+#[inline(always)]
+pub fn unrotate<T: Real>(r: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        r[(0, 0)] * v.x + r[(1, 0)] * v.y + r[(2, 0)] * v.z,
+        r[(0, 1)] * v.x + r[(1, 1)] * v.y + r[(2, 1)] * v.z,
+        r[(0, 2)] * v.x + r[(1, 2)] * v.y + r[(2, 2)] * v.z,
+    )
+}
+
+/// `A B`, written out column by column.
+#[inline(always)]
+pub fn compose<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let c0 = rotate(a, &Vector3::new(b[(0, 0)], b[(1, 0)], b[(2, 0)]));
+    let c1 = rotate(a, &Vector3::new(b[(0, 1)], b[(1, 1)], b[(2, 1)]));
+    let c2 = rotate(a, &Vector3::new(b[(0, 2)], b[(1, 2)], b[(2, 2)]));
+    Matrix3::from_columns(&[c0, c1, c2])
+}
+
+/// `a × b`, written out.
+#[inline(always)]
+pub fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        a.y * b.z - a.z * b.y,
+        a.z * b.x - a.x * b.z,
+        a.x * b.y - a.y * b.x,
+    )
+}
+
+/// `a · b`, written out.
+#[inline(always)]
+pub fn dot<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> T {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}

@@ -10,11 +10,11 @@ use std::vec::Vec;
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
+use crate::Real;
 use crate::inertia::BodyInertia;
 use crate::load_error::{LoadError, LoadWarning};
 use crate::model::{Drive, Joint, JointKind, JointLimits, Model};
 use crate::spatial::rpy_to_rotation;
-use crate::Real;
 
 /// Which chain of the URDF tree to take. `None` picks the default: the root link as base, and
 /// as tip the end of the only moving chain below the base.
@@ -90,11 +90,10 @@ impl RobotDescription {
             });
         }
         let joints: [Joint<f64>; N] = core::array::from_fn(|i| self.joints[i]);
-        let model = Model::new(joints, Vector3::from(self.gravity)).map_err(|e| {
-            LoadError::NonFinite {
+        let model =
+            Model::new(joints, Vector3::from(self.gravity)).map_err(|e| LoadError::NonFinite {
                 element: e.to_string(),
-            }
-        })?;
+            })?;
         Ok(model.cast())
     }
 }
@@ -159,7 +158,9 @@ struct Tree<'r> {
 fn is_movable(kind: &urdf_rs::JointType) -> bool {
     matches!(
         kind,
-        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Prismatic
+        urdf_rs::JointType::Revolute
+            | urdf_rs::JointType::Continuous
+            | urdf_rs::JointType::Prismatic
     )
 }
 
@@ -232,9 +233,15 @@ impl<'r> Tree<'r> {
         let mut child_joints = std::vec![Vec::new(); n];
         for (ji, j) in robot.joints.iter().enumerate() {
             let find = |name: &str, role: &str| {
-                link_index.get(name).copied().ok_or_else(|| LoadError::NotATree {
-                    message: format!("joint {:?} names {role} link {name:?}, which is not defined", j.name),
-                })
+                link_index
+                    .get(name)
+                    .copied()
+                    .ok_or_else(|| LoadError::NotATree {
+                        message: format!(
+                            "joint {:?} names {role} link {name:?}, which is not defined",
+                            j.name
+                        ),
+                    })
             };
             let parent = find(&j.parent.link, "parent")?;
             let child = find(&j.child.link, "child")?;
@@ -252,7 +259,10 @@ impl<'r> Tree<'r> {
         }
         let roots: Vec<usize> = (0..n).filter(|&i| parent_joint[i].is_none()).collect();
         if roots.len() != 1 {
-            let names: Vec<&str> = roots.iter().map(|&i| robot.links[i].name.as_str()).collect();
+            let names: Vec<&str> = roots
+                .iter()
+                .map(|&i| robot.links[i].name.as_str())
+                .collect();
             return Err(LoadError::NotATree {
                 message: format!("expected exactly one root link, found {names:?}"),
             });
@@ -269,7 +279,10 @@ impl<'r> Tree<'r> {
         }
         if let Some(i) = seen.iter().position(|s| !s) {
             return Err(LoadError::NotATree {
-                message: format!("link {:?} is not connected to the root (a cycle?)", robot.links[i].name),
+                message: format!(
+                    "link {:?} is not connected to the root (a cycle?)",
+                    robot.links[i].name
+                ),
             });
         }
         Ok(Self {
@@ -291,7 +304,9 @@ impl<'r> Tree<'r> {
 
     /// Does anything below `link` move?
     fn has_motion(&self, link: usize) -> bool {
-        self.child_joints[link].iter().any(|&j| self.branch_moves(j))
+        self.child_joints[link]
+            .iter()
+            .any(|&j| self.branch_moves(j))
     }
 
     fn branch_moves(&self, joint: usize) -> bool {
@@ -346,7 +361,11 @@ impl<'r> Tree<'r> {
             })
     }
 
-    fn chain(&self, robot: &urdf_rs::Robot, selection: &ChainSelection<'_>) -> Result<RobotDescription, LoadError> {
+    fn chain(
+        &self,
+        robot: &urdf_rs::Robot,
+        selection: &ChainSelection<'_>,
+    ) -> Result<RobotDescription, LoadError> {
         let base = match selection.base {
             Some(name) => self.find_link("base", name)?,
             None => self.root,
@@ -355,7 +374,10 @@ impl<'r> Tree<'r> {
             Some(name) => self.find_link("tip", name)?,
             None => self.default_tip(base)?,
         };
-        let (base_name, tip_name) = (robot.links[base].name.clone(), robot.links[tip].name.clone());
+        let (base_name, tip_name) = (
+            robot.links[base].name.clone(),
+            robot.links[tip].name.clone(),
+        );
         // The joints from base to tip, found by walking up from the tip.
         let mut path = Vec::new();
         let mut link = tip;
@@ -483,7 +505,12 @@ impl ChainBuilder<'_, '_> {
             _ => (JointKind::Revolute, false),
         };
         let l = &j.limit;
-        for (name, v) in [("lower", l.lower), ("upper", l.upper), ("effort", l.effort), ("velocity", l.velocity)] {
+        for (name, v) in [
+            ("lower", l.lower),
+            ("upper", l.upper),
+            ("effort", l.effort),
+            ("velocity", l.velocity),
+        ] {
             if v.is_nan() || (name != "lower" && name != "upper" && v.is_infinite()) {
                 return Err(LoadError::NonFinite {
                     element: element(&format!("<limit {name}>")),
@@ -563,8 +590,12 @@ impl ChainBuilder<'_, '_> {
                 element: element(&format!("<inertia {}>", names[k])),
             });
         }
-        let frame = pose_of(&inertial.origin, || format!("link {:?} <inertial>", link.name))?;
-        let local = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+        let frame = pose_of(&inertial.origin, || {
+            format!("link {:?} <inertial>", link.name)
+        })?;
+        let local = Matrix3::new(
+            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+        );
         if local != Matrix3::zeros() {
             self.check_inertia(&link.name, &local);
         }
@@ -573,16 +604,21 @@ impl ChainBuilder<'_, '_> {
     }
 
     fn check_inertia(&mut self, link: &str, inertia: &Matrix3<f64>) {
-        let mut principal: Vec<f64> = SymmetricEigen::new(*inertia).eigenvalues.iter().copied().collect();
+        let mut principal: Vec<f64> = SymmetricEigen::new(*inertia)
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
         principal.sort_by(f64::total_cmp);
         let moments = [principal[0], principal[1], principal[2]];
         // Round-off in the file's digits and in the eigen solver, relative to the largest moment.
         let tolerance = 1e-9 * moments[2].abs().max(f64::MIN_POSITIVE);
         if moments[0] < -tolerance {
-            self.warnings.push(LoadWarning::InertiaNotPositiveSemidefinite {
-                link: link.to_string(),
-                principal_moments: moments,
-            });
+            self.warnings
+                .push(LoadWarning::InertiaNotPositiveSemidefinite {
+                    link: link.to_string(),
+                    principal_moments: moments,
+                });
         } else if moments[0] + moments[1] < moments[2] - tolerance {
             self.warnings.push(LoadWarning::InertiaTriangleInequality {
                 link: link.to_string(),

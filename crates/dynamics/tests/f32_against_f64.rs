@@ -28,7 +28,10 @@ fn f32_tracks_f64_on_the_kr210() {
     let m64 = Model::<f64, 6>::default_robot();
     let m32: Model<f32, 6> = m64.cast();
     let (mut w64, mut w32) = (Workspace::new(), Workspace::new());
-    let (mut y64, mut y32) = (Regressor::<f64, 6>::default(), Regressor::<f32, 6>::default());
+    let (mut y64, mut y32) = (
+        Regressor::<f64, 6>::default(),
+        Regressor::<f32, 6>::default(),
+    );
     let mut rng = Rng::new(11);
     let mut worst = [0.0f64; 6];
     for _ in 0..500 {
@@ -44,23 +47,60 @@ fn f32_tracks_f64_on_the_kr210() {
             worst[k] = worst[k].max(e / bound);
             assert!(e <= bound, "{what}: f32 relative error {e:e} > {bound:e}");
         };
-        record(0, up(rnea(&m32, &mut w32, &q3, &qd3, &qdd3).as_slice()), rnea(&m64, &mut w64, &q, &qd, &qdd).as_slice(), 2e-5, "rnea");
-        record(1, up(gravity_torque(&m32, &mut w32, &q3).as_slice()), gravity_torque(&m64, &mut w64, &q).as_slice(), 2e-5, "gravity");
+        record(
+            0,
+            up(rnea(&m32, &mut w32, &q3, &qd3, &qdd3).as_slice()),
+            rnea(&m64, &mut w64, &q, &qd, &qdd).as_slice(),
+            2e-5,
+            "rnea",
+        );
+        record(
+            1,
+            up(gravity_torque(&m32, &mut w32, &q3).as_slice()),
+            gravity_torque(&m64, &mut w64, &q).as_slice(),
+            2e-5,
+            "gravity",
+        );
         let m = mass_matrix(&m64, &mut w64, &q);
-        record(2, up(mass_matrix(&m32, &mut w32, &q3).as_slice()), m.as_slice(), 2e-5, "mass matrix");
-        record(3, up(coriolis_matrix(&m32, &mut w32, &q3, &qd3).as_slice()), coriolis_matrix(&m64, &mut w64, &q, &qd).as_slice(), 2e-5, "coriolis");
+        record(
+            2,
+            up(mass_matrix(&m32, &mut w32, &q3).as_slice()),
+            m.as_slice(),
+            2e-5,
+            "mass matrix",
+        );
+        record(
+            3,
+            up(coriolis_matrix(&m32, &mut w32, &q3, &qd3).as_slice()),
+            coriolis_matrix(&m64, &mut w64, &q, &qd).as_slice(),
+            2e-5,
+            "coriolis",
+        );
         let eig = m.symmetric_eigenvalues();
         let cond = eig.max() / eig.min();
         record(
             4,
-            up(forward_dynamics(&m32, &mut w32, &q3, &qd3, &tau3).unwrap().as_slice()),
-            forward_dynamics(&m64, &mut w64, &q, &qd, &tau).unwrap().as_slice(),
+            up(forward_dynamics(&m32, &mut w32, &q3, &qd3, &tau3)
+                .unwrap()
+                .as_slice()),
+            forward_dynamics(&m64, &mut w64, &q, &qd, &tau)
+                .unwrap()
+                .as_slice(),
             cond * 2e-6,
             "forward dynamics",
         );
         regressor(&m32, &mut w32, &q3, &qd3, &qdd3, &mut y32);
         regressor(&m64, &mut w64, &q, &qd, &qdd, &mut y64);
-        record(5, up(y32.as_row_major()), y64.as_row_major(), 2e-5, "regressor");
+        record(
+            5,
+            up(y32.as_row_major()),
+            y64.as_row_major(),
+            2e-5,
+            "regressor",
+        );
     }
-    println!("worst error as a fraction of its bound: rnea {:.2}, gravity {:.2}, M {:.2}, C {:.2}, FD {:.2}, Y {:.2}", worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]);
+    println!(
+        "worst error as a fraction of its bound: rnea {:.2}, gravity {:.2}, M {:.2}, C {:.2}, FD {:.2}, Y {:.2}",
+        worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]
+    );
 }

@@ -51,7 +51,11 @@ fn no_algorithm_allocates() {
     let mut y = Regressor::default();
     let mut y32 = Regressor::default();
     let mut rng = Rng::new(9);
-    let (q, qd, qdd) = (rng.vector::<6>(-2.0, 2.0), rng.vector::<6>(-2.0, 2.0), rng.vector::<6>(-2.0, 2.0));
+    let (q, qd, qdd) = (
+        rng.vector::<6>(-2.0, 2.0),
+        rng.vector::<6>(-2.0, 2.0),
+        rng.vector::<6>(-2.0, 2.0),
+    );
     let tau = rng.vector::<6>(-100.0, 100.0);
     let mut state = State { q, qd };
     let (q3, qd3, qdd3) = (q.cast::<f32>(), qd.cast::<f32>(), qdd.cast::<f32>());
@@ -61,7 +65,10 @@ fn no_algorithm_allocates() {
         let v: Vec<f64> = Vec::with_capacity(std::hint::black_box(16));
         std::hint::black_box(v);
     });
-    assert_eq!(control, 1, "the counting allocator must see a Vec allocation");
+    assert_eq!(
+        control, 1,
+        "the counting allocator must see a Vec allocation"
+    );
 
     let count = allocations_during(|| {
         std::hint::black_box(rnea(&model, &mut ws, &q, &qd, &qdd));
@@ -75,8 +82,24 @@ fn no_algorithm_allocates() {
         std::hint::black_box(y.apply(&model.parameters()));
         std::hint::black_box(kinetic_energy(&model, &mut ws, &q, &qd));
         std::hint::black_box(potential_energy(&model, &mut ws, &q));
-        step(&model, &mut ws, &mut state, &tau, 1e-3, Integrator::RungeKutta4).unwrap();
-        step(&model, &mut ws, &mut state, &tau, 1e-3, Integrator::SemiImplicitEuler).unwrap();
+        step(
+            &model,
+            &mut ws,
+            &mut state,
+            &tau,
+            1e-3,
+            Integrator::RungeKutta4,
+        )
+        .unwrap();
+        step(
+            &model,
+            &mut ws,
+            &mut state,
+            &tau,
+            1e-3,
+            Integrator::SemiImplicitEuler,
+        )
+        .unwrap();
         std::hint::black_box(rnea(&model32, &mut ws32, &q3, &qd3, &qdd3));
         std::hint::black_box(mass_matrix(&model32, &mut ws32, &q3));
         std::hint::black_box(coriolis_matrix(&model32, &mut ws32, &q3, &qd3));

@@ -26,7 +26,10 @@ const TO_PINOCCHIO: [usize; 10] = [0, 1, 2, 3, 4, 5, 7, 6, 8, 9];
 fn load(robot: &str) -> (Value, RobotDescription) {
     let path = format!("{FIXTURES}/{robot}.json");
     let fixture: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert_eq!(fixture["pinocchio_version"], "4.1.0", "{path}: regenerate with pin 4.1.0");
+    assert_eq!(
+        fixture["pinocchio_version"], "4.1.0",
+        "{path}: regenerate with pin 4.1.0"
+    );
     let urdf = format!("{FIXTURES}/{}", fixture["urdf"].as_str().unwrap());
     let selection = ChainSelection {
         base: fixture["base"].as_str(),
@@ -39,7 +42,10 @@ fn load(robot: &str) -> (Value, RobotDescription) {
         .iter()
         .map(|n| n.as_str().unwrap().to_string())
         .collect();
-    assert_eq!(description.joint_names, names, "{robot}: same chain as Pinocchio");
+    assert_eq!(
+        description.joint_names, names,
+        "{robot}: same chain as Pinocchio"
+    );
     (fixture, description)
 }
 
@@ -56,7 +62,12 @@ fn matrix<const R: usize, const C: usize>(v: &Value) -> SMatrix<f64, R, C> {
 }
 
 fn relative_error(got: &[f64], want: &[f64]) -> f64 {
-    let diff: f64 = got.iter().zip(want).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+    let diff: f64 = got
+        .iter()
+        .zip(want)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt();
     let norm: f64 = want.iter().map(|b| b * b).sum::<f64>().sqrt();
     diff / norm.max(1e-300)
 }
@@ -78,7 +89,12 @@ fn compare<const N: usize>(robot: &str) {
     // Pinocchio's (after the permutation of the inertia entries).
     let armature = vector::<N>(&fixture["armature"]);
     let mut p: Parameters<f64, N> = model.parameters();
-    for (b, block) in fixture["parameters_pinocchio_order"].as_array().unwrap().iter().enumerate() {
+    for (b, block) in fixture["parameters_pinocchio_order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
         for k in 0..10 {
             let want = block[TO_PINOCCHIO[k]].as_f64().unwrap();
             let got = p.links[b][k];
@@ -102,15 +118,50 @@ fn compare<const N: usize>(robot: &str) {
         let qdd = vector::<N>(&st["qdd"]);
         let tau = vector::<N>(&st["tau"]);
         let tau_rnea = rnea(&model, &mut ws, &q, &qd, &qdd);
-        check(robot, "rnea", s, tau_rnea.as_slice(), vector::<N>(&st["rnea"]).as_slice(), &mut worst[0]);
+        check(
+            robot,
+            "rnea",
+            s,
+            tau_rnea.as_slice(),
+            vector::<N>(&st["rnea"]).as_slice(),
+            &mut worst[0],
+        );
         let g = gravity_torque(&model, &mut ws, &q);
-        check(robot, "gravity", s, g.as_slice(), vector::<N>(&st["gravity_torque"]).as_slice(), &mut worst[1]);
+        check(
+            robot,
+            "gravity",
+            s,
+            g.as_slice(),
+            vector::<N>(&st["gravity_torque"]).as_slice(),
+            &mut worst[1],
+        );
         let m = mass_matrix(&model, &mut ws, &q);
-        check(robot, "mass matrix", s, m.as_slice(), matrix::<N, N>(&st["mass_matrix"]).as_slice(), &mut worst[2]);
+        check(
+            robot,
+            "mass matrix",
+            s,
+            m.as_slice(),
+            matrix::<N, N>(&st["mass_matrix"]).as_slice(),
+            &mut worst[2],
+        );
         let c = coriolis_matrix(&model, &mut ws, &q, &qd);
-        check(robot, "coriolis", s, c.as_slice(), matrix::<N, N>(&st["coriolis"]).as_slice(), &mut worst[3]);
+        check(
+            robot,
+            "coriolis",
+            s,
+            c.as_slice(),
+            matrix::<N, N>(&st["coriolis"]).as_slice(),
+            &mut worst[3],
+        );
         let a = forward_dynamics(&model, &mut ws, &q, &qd, &tau).unwrap();
-        check(robot, "forward dynamics", s, a.as_slice(), vector::<N>(&st["aba"]).as_slice(), &mut worst[4]);
+        check(
+            robot,
+            "forward dynamics",
+            s,
+            a.as_slice(),
+            vector::<N>(&st["aba"]).as_slice(),
+            &mut worst[4],
+        );
         regressor(&model, &mut ws, &q, &qd, &qdd, &mut y);
         let rows = st["regressor"].as_array().unwrap();
         let mut got = Vec::new();

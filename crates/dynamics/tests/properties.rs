@@ -24,7 +24,11 @@ fn robots() -> Vec<(&'static str, Model<f64, 6>)> {
 }
 
 fn random_state(rng: &mut Rng) -> (SVector<f64, 6>, SVector<f64, 6>, SVector<f64, 6>) {
-    (rng.vector(-3.0, 3.0), rng.vector(-2.0, 2.0), rng.vector(-5.0, 5.0))
+    (
+        rng.vector(-3.0, 3.0),
+        rng.vector(-2.0, 2.0),
+        rng.vector(-5.0, 5.0),
+    )
 }
 
 #[test]
@@ -37,7 +41,10 @@ fn mass_matrix_is_symmetric_positive_definite() {
             let m = mass_matrix(&model, &mut ws, &q);
             assert_eq!(m, m.transpose(), "{name}: M must be exactly symmetric");
             let eig = m.symmetric_eigenvalues();
-            assert!(eig.min() > 0.0, "{name}: M not positive definite at {q:?}: {eig:?}");
+            assert!(
+                eig.min() > 0.0,
+                "{name}: M not positive definite at {q:?}: {eig:?}"
+            );
         }
     }
 }
@@ -61,7 +68,10 @@ fn mdot_minus_2c_is_skew_symmetric_and_c_qd_matches_rnea() {
             let scale = norm(mass_matrix(&model, &mut ws, &q).as_slice()) * norm(qd.as_slice())
                 + norm(c.as_slice());
             let asym = norm((n + n.transpose()).as_slice());
-            assert!(asym <= 1e-7 * scale, "{name}: |N + Nᵀ| = {asym:e}, scale {scale:e}");
+            assert!(
+                asym <= 1e-7 * scale,
+                "{name}: |N + Nᵀ| = {asym:e}, scale {scale:e}"
+            );
             // C q̇ is exactly the velocity part of Newton–Euler.
             let velocity_terms = rnea(&model, &mut ws, &q, &qd, &SVector::zeros())
                 - gravity_torque(&model, &mut ws, &q);
@@ -117,7 +127,11 @@ fn gravity_torque_is_zero_without_gravity() {
         for _ in 0..STATES {
             let (q, _, _) = random_state(&mut rng);
             let g = gravity_torque(&space, &mut ws, &q);
-            assert_eq!(g, SVector::<f64, 6>::zeros(), "{name}: gravity torque in space mode");
+            assert_eq!(
+                g,
+                SVector::<f64, 6>::zeros(),
+                "{name}: gravity torque in space mode"
+            );
             assert!(norm(gravity_torque(&model, &mut ws, &q).as_slice()) > 0.0);
         }
     }
@@ -143,8 +157,17 @@ fn default_robot_gravity_matches_its_readme() {
         let g = gravity_torque(&model, &mut ws, &SVector::from(q));
         for i in 0..6 {
             // Half a unit in the last printed digit (3 significant digits for the small ones).
-            let digits = if want[i].abs() >= 1000.0 { 0.05 } else { 0.005 * want[i].abs().max(1e-3) };
-            assert!((g[i] - want[i]).abs() <= digits.max(5e-6), "joint {i}: {} vs {}", g[i], want[i]);
+            let digits = if want[i].abs() >= 1000.0 {
+                0.05
+            } else {
+                0.005 * want[i].abs().max(1e-3)
+            };
+            assert!(
+                (g[i] - want[i]).abs() <= digits.max(5e-6),
+                "joint {i}: {} vs {}",
+                g[i],
+                want[i]
+            );
         }
     }
 }
@@ -165,7 +188,15 @@ fn rk4_energy_drift(dt: f64) -> (f64, f64) {
     let steps = (10.0 / dt).round() as usize;
     let mut worst: f64 = 0.0;
     for _ in 0..steps {
-        step(&model, &mut ws, &mut state, &SVector::zeros(), dt, Integrator::RungeKutta4).unwrap();
+        step(
+            &model,
+            &mut ws,
+            &mut state,
+            &SVector::zeros(),
+            dt,
+            Integrator::RungeKutta4,
+        )
+        .unwrap();
         worst = worst.max((energy(&mut ws, &state) - e0).abs());
     }
     (worst, kinetic0)
@@ -179,7 +210,15 @@ fn rk4_conserves_energy_to_fourth_order() {
     let (coarse, kinetic) = rk4_energy_drift(2e-3);
     let (fine, _) = rk4_energy_drift(1e-3);
     let ratio = coarse / fine;
-    println!("RK4 energy drift over 10 s: h=2ms {coarse:e} J, h=1ms {fine:e} J, ratio {ratio:.1}, kinetic energy {kinetic:.1} J");
-    assert!((8.0..=32.0).contains(&ratio), "drift ratio {ratio} is not fourth order");
-    assert!(fine <= 1e-6 * kinetic, "drift {fine:e} J vs kinetic energy {kinetic:e} J");
+    println!(
+        "RK4 energy drift over 10 s: h=2ms {coarse:e} J, h=1ms {fine:e} J, ratio {ratio:.1}, kinetic energy {kinetic:.1} J"
+    );
+    assert!(
+        (8.0..=32.0).contains(&ratio),
+        "drift ratio {ratio} is not fourth order"
+    );
+    assert!(
+        fine <= 1e-6 * kinetic,
+        "drift {fine:e} J vs kinetic energy {kinetic:e} J"
+    );
 }

@@ -13,20 +13,54 @@ use zerog_dynamics::nalgebra::SVector;
 use zerog_dynamics::{ChainSelection, RobotDescription, Workspace, gravity_torque, rnea};
 
 fn seeds() -> Vec<String> {
-    ["urdf/ur5.urdf", "urdf/synthetic7.urdf", "urdf/panda.urdf", "../../data/kr210l150.urdf"]
-        .iter()
-        .map(|p| std::fs::read_to_string(format!("{FIXTURES}/{p}")).unwrap())
-        .collect()
+    [
+        "urdf/ur5.urdf",
+        "urdf/synthetic7.urdf",
+        "urdf/panda.urdf",
+        "../../data/kr210l150.urdf",
+    ]
+    .iter()
+    .map(|p| std::fs::read_to_string(format!("{FIXTURES}/{p}")).unwrap())
+    .collect()
 }
 
 fn cases() -> u32 {
-    std::env::var("ZEROG_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(1500)
+    std::env::var("ZEROG_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1500)
 }
 
 const JUNK: &[&str] = &[
-    "nan", "NaN", "inf", "-inf", "-1", "-1e308", "1e308", "", "abc", "0", "1 2", "-0", "1e-320",
-    "0 0 0", "1 1", "floating", "planar", "spherical", "fixed", "continuous", "prismatic",
-    "base_link", "link_3", "world", "<", ">", "\"", "&amp;", "<link name=\"x\"/>",
+    "nan",
+    "NaN",
+    "inf",
+    "-inf",
+    "-1",
+    "-1e308",
+    "1e308",
+    "",
+    "abc",
+    "0",
+    "1 2",
+    "-0",
+    "1e-320",
+    "0 0 0",
+    "1 1",
+    "floating",
+    "planar",
+    "spherical",
+    "fixed",
+    "continuous",
+    "prismatic",
+    "base_link",
+    "link_3",
+    "world",
+    "<",
+    ">",
+    "\"",
+    "&amp;",
+    "<link name=\"x\"/>",
 ];
 
 #[derive(Debug, Clone)]

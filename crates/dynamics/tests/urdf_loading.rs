@@ -44,11 +44,20 @@ fn default_robot_loads_with_the_expected_chain_and_warnings() {
     let d = default_robot_description();
     assert_eq!(d.dof(), 6);
     assert_eq!(d.base, "base_link");
-    assert_eq!(d.joint_names, ["joint_a1", "joint_a2", "joint_a3", "joint_a4", "joint_a5", "joint_a6"]);
+    assert_eq!(
+        d.joint_names,
+        [
+            "joint_a1", "joint_a2", "joint_a3", "joint_a4", "joint_a5", "joint_a6"
+        ]
+    );
     // tool0 and Link1 hang on fixed joints: merged, and the single moving leaf is link_6.
     assert_eq!(d.tip, "link_6");
     // effort="0" on every joint means unknown: a warning each, and no effort limit.
-    let unknown = d.warnings.iter().filter(|w| matches!(w, LoadWarning::UnknownEffortLimit { .. })).count();
+    let unknown = d
+        .warnings
+        .iter()
+        .filter(|w| matches!(w, LoadWarning::UnknownEffortLimit { .. }))
+        .count();
     assert_eq!(unknown, 6);
     assert!(d.joints.iter().all(|j| j.limits.effort.is_none()));
     assert!(d.joints.iter().all(|j| j.limits.velocity.is_some()));
@@ -59,21 +68,35 @@ fn default_robot_loads_with_the_expected_chain_and_warnings() {
 
 #[test]
 fn kr210_with_explicit_tip_tool0_is_the_same_model() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/kr210l150.urdf")).unwrap();
-    let sel = ChainSelection { base: Some("base_link"), tip: Some("tool0") };
-    let explicit: Model<f64, 6> = RobotDescription::from_urdf_str(&text, &sel).unwrap().to_model().unwrap();
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/kr210l150.urdf"))
+        .unwrap();
+    let sel = ChainSelection {
+        base: Some("base_link"),
+        tip: Some("tool0"),
+    };
+    let explicit: Model<f64, 6> = RobotDescription::from_urdf_str(&text, &sel)
+        .unwrap()
+        .to_model()
+        .unwrap();
     assert_eq!(explicit, Model::<f64, 6>::default_robot());
 }
 
 #[test]
 fn not_urdf() {
-    assert!(matches!(load("this is not xml"), Err(LoadError::NotUrdf { .. })));
-    assert!(matches!(load("<html><body/></html>"), Err(LoadError::NotUrdf { .. })));
+    assert!(matches!(
+        load("this is not xml"),
+        Err(LoadError::NotUrdf { .. })
+    ));
+    assert!(matches!(
+        load("<html><body/></html>"),
+        Err(LoadError::NotUrdf { .. })
+    ));
 }
 
 #[test]
 fn missing_file_is_an_io_error_naming_the_path() {
-    let e = RobotDescription::from_urdf_file("/no/such/arm.urdf", &ChainSelection::default()).unwrap_err();
+    let e = RobotDescription::from_urdf_file("/no/such/arm.urdf", &ChainSelection::default())
+        .unwrap_err();
     assert!(matches!(&e, LoadError::Io { path, .. } if path == "/no/such/arm.urdf"));
     assert!(e.to_string().contains("/no/such/arm.urdf"));
 }
@@ -90,17 +113,33 @@ fn branch_without_tip_is_ambiguous_and_a_tip_resolves_it() {
         joint("jr", "prismatic", "a", "right", "")
     );
     match load(&text) {
-        Err(LoadError::AmbiguousTip { branch_link, candidates }) => {
+        Err(LoadError::AmbiguousTip {
+            branch_link,
+            candidates,
+        }) => {
             assert_eq!(branch_link, "a");
             assert_eq!(candidates.len(), 2);
-            assert!(candidates.contains(&"left".to_string()) && candidates.contains(&"right".to_string()));
+            assert!(
+                candidates.contains(&"left".to_string())
+                    && candidates.contains(&"right".to_string())
+            );
         }
         other => panic!("expected AmbiguousTip, got {other:?}"),
     }
-    let d = RobotDescription::from_urdf_str(&text, &ChainSelection { base: None, tip: Some("left") }).unwrap();
+    let d = RobotDescription::from_urdf_str(
+        &text,
+        &ChainSelection {
+            base: None,
+            tip: Some("left"),
+        },
+    )
+    .unwrap();
     assert_eq!(d.joint_names, ["j1", "jl"]);
     // The other branch is locked at q = 0, with a warning, and its mass stays on link a.
-    assert!(d.warnings.contains(&LoadWarning::LockedJoint { joint: "jr".into() }));
+    assert!(
+        d.warnings
+            .contains(&LoadWarning::LockedJoint { joint: "jr".into() })
+    );
     assert_eq!(d.joints[0].body.mass, 3.0);
 }
 
@@ -119,14 +158,32 @@ fn floating_planar_and_spherical_joints_are_rejected() {
 
 #[test]
 fn mimic_joint_on_the_chain_is_rejected() {
-    let e = load(&two_link("revolute", r#"<mimic joint="j1" multiplier="1" offset="0"/>"#, 1.0, GOOD_INERTIA)).unwrap_err();
-    assert_eq!(e, LoadError::MimicJoint { joint: "j2".into(), mimics: "j1".into() });
+    let e = load(&two_link(
+        "revolute",
+        r#"<mimic joint="j1" multiplier="1" offset="0"/>"#,
+        1.0,
+        GOOD_INERTIA,
+    ))
+    .unwrap_err();
+    assert_eq!(
+        e,
+        LoadError::MimicJoint {
+            joint: "j2".into(),
+            mimics: "j1".into()
+        }
+    );
 }
 
 #[test]
 fn negative_mass_is_rejected() {
     let e = load(&two_link("revolute", "", -1.0, GOOD_INERTIA)).unwrap_err();
-    assert_eq!(e, LoadError::NegativeMass { link: "b".into(), mass: -1.0 });
+    assert_eq!(
+        e,
+        LoadError::NegativeMass {
+            link: "b".into(),
+            mass: -1.0
+        }
+    );
     assert!(e.to_string().contains("\"b\"") && e.to_string().contains(">= 0"));
 }
 
@@ -134,7 +191,9 @@ fn negative_mass_is_rejected() {
 fn inertia_not_positive_semidefinite_is_a_warning() {
     let bad = r#"ixx="-0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1""#;
     let d = load(&two_link("revolute", "", 1.0, bad)).unwrap();
-    assert!(d.warnings.iter().any(|w| matches!(w, LoadWarning::InertiaNotPositiveSemidefinite { link, .. } if link == "b")));
+    assert!(d.warnings.iter().any(
+        |w| matches!(w, LoadWarning::InertiaNotPositiveSemidefinite { link, .. } if link == "b")
+    ));
     assert!(d.to_model::<f64, 2>().is_ok(), "still usable");
 }
 
@@ -147,18 +206,34 @@ fn triangle_inequality_violation_is_a_warning() {
 
 #[test]
 fn effort_zero_means_unknown() {
-    let text = two_link("revolute", "", 1.0, GOOD_INERTIA).replace(r#"effort="10""#, r#"effort="0""#);
+    let text =
+        two_link("revolute", "", 1.0, GOOD_INERTIA).replace(r#"effort="10""#, r#"effort="0""#);
     let d = load(&text).unwrap();
-    assert!(d.warnings.contains(&LoadWarning::UnknownEffortLimit { joint: "j1".into() }));
+    assert!(
+        d.warnings
+            .contains(&LoadWarning::UnknownEffortLimit { joint: "j1".into() })
+    );
     assert_eq!(d.joints[0].limits.effort, None);
 }
 
 #[test]
 fn dynamics_tags_give_friction_and_negative_friction_is_rejected() {
-    let d = load(&two_link("revolute", r#"<dynamics damping="0.7" friction="1.5"/>"#, 1.0, GOOD_INERTIA)).unwrap();
+    let d = load(&two_link(
+        "revolute",
+        r#"<dynamics damping="0.7" friction="1.5"/>"#,
+        1.0,
+        GOOD_INERTIA,
+    ))
+    .unwrap();
     assert_eq!(d.joints[1].drive.viscous, 0.7);
     assert_eq!(d.joints[1].drive.coulomb, 1.5);
-    let e = load(&two_link("revolute", r#"<dynamics damping="-0.7" friction="1.5"/>"#, 1.0, GOOD_INERTIA)).unwrap_err();
+    let e = load(&two_link(
+        "revolute",
+        r#"<dynamics damping="-0.7" friction="1.5"/>"#,
+        1.0,
+        GOOD_INERTIA,
+    ))
+    .unwrap_err();
     assert_eq!(e, LoadError::NegativeFriction { joint: "j2".into() });
 }
 
@@ -173,9 +248,13 @@ fn continuous_and_prismatic_joints() {
 
 #[test]
 fn non_finite_values_are_rejected_naming_the_element() {
-    let text = two_link("revolute", "", 1.0, GOOD_INERTIA).replacen(r#"ixx="0.1""#, r#"ixx="nan""#, 1);
+    let text =
+        two_link("revolute", "", 1.0, GOOD_INERTIA).replacen(r#"ixx="0.1""#, r#"ixx="nan""#, 1);
     match load(&text) {
-        Err(LoadError::NonFinite { element }) => assert!(element.contains("base") && element.contains("ixx"), "{element}"),
+        Err(LoadError::NonFinite { element }) => assert!(
+            element.contains("base") && element.contains("ixx"),
+            "{element}"
+        ),
         other => panic!("expected NonFinite, got {other:?}"),
     }
 }
@@ -184,22 +263,55 @@ fn non_finite_values_are_rejected_naming_the_element() {
 fn zero_axis_is_rejected_and_non_unit_axis_normalised() {
     let text = two_link("revolute", "", 1.0, GOOD_INERTIA);
     let zero = text.replacen(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 0"/>"#, 1);
-    assert_eq!(load(&zero).unwrap_err(), LoadError::ZeroAxis { joint: "j1".into() });
+    assert_eq!(
+        load(&zero).unwrap_err(),
+        LoadError::ZeroAxis { joint: "j1".into() }
+    );
     let long = text.replacen(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 2"/>"#, 1);
     let d = load(&long).unwrap();
     assert_eq!(d.joints[0].axis.z, 1.0);
-    assert!(d.warnings.contains(&LoadWarning::AxisNormalised { joint: "j1".into(), length: 2.0 }));
+    assert!(d.warnings.contains(&LoadWarning::AxisNormalised {
+        joint: "j1".into(),
+        length: 2.0
+    }));
 }
 
 #[test]
 fn unknown_links_and_tip_above_base() {
     let text = two_link("revolute", "", 1.0, GOOD_INERTIA);
-    let e = RobotDescription::from_urdf_str(&text, &ChainSelection { base: None, tip: Some("nope") }).unwrap_err();
-    assert_eq!(e, LoadError::UnknownLink { role: "tip", name: "nope".into() });
-    let e = RobotDescription::from_urdf_str(&text, &ChainSelection { base: Some("b"), tip: Some("a") }).unwrap_err();
+    let e = RobotDescription::from_urdf_str(
+        &text,
+        &ChainSelection {
+            base: None,
+            tip: Some("nope"),
+        },
+    )
+    .unwrap_err();
+    assert_eq!(
+        e,
+        LoadError::UnknownLink {
+            role: "tip",
+            name: "nope".into()
+        }
+    );
+    let e = RobotDescription::from_urdf_str(
+        &text,
+        &ChainSelection {
+            base: Some("b"),
+            tip: Some("a"),
+        },
+    )
+    .unwrap_err();
     assert!(matches!(e, LoadError::TipNotBelowBase { .. }));
     // A chain from a later base: joints above it are part of the fixed world.
-    let d = RobotDescription::from_urdf_str(&text, &ChainSelection { base: Some("a"), tip: None }).unwrap();
+    let d = RobotDescription::from_urdf_str(
+        &text,
+        &ChainSelection {
+            base: Some("a"),
+            tip: None,
+        },
+    )
+    .unwrap();
     assert_eq!(d.joint_names, ["j2"]);
 }
 
@@ -213,14 +325,23 @@ fn two_parents_or_two_roots_is_not_a_tree() {
         joint("j1", "revolute", "base", "a", "")
     );
     assert!(matches!(load(&text), Err(LoadError::NotATree { .. })));
-    let twice = two_link("revolute", "", 1.0, GOOD_INERTIA).replace("</robot>", &(joint("j3", "revolute", "base", "b", "") + "</robot>"));
+    let twice = two_link("revolute", "", 1.0, GOOD_INERTIA).replace(
+        "</robot>",
+        &(joint("j3", "revolute", "base", "b", "") + "</robot>"),
+    );
     assert!(matches!(load(&twice), Err(LoadError::NotATree { .. })));
 }
 
 #[test]
 fn dof_mismatch_is_typed() {
     let d = default_robot_description();
-    assert_eq!(d.to_model::<f64, 7>().unwrap_err(), LoadError::DofMismatch { expected: 7, found: 6 });
+    assert_eq!(
+        d.to_model::<f64, 7>().unwrap_err(),
+        LoadError::DofMismatch {
+            expected: 7,
+            found: 6
+        }
+    );
 }
 
 #[test]
@@ -230,8 +351,16 @@ fn fixed_joint_merging_moves_and_rotates_inertia() {
     let text = format!(
         r#"<robot name="t">{}{}{}{}<joint name="f" type="fixed"><parent link="a"/><child link="tool"/><origin xyz="0.5 0 0" rpy="0 0 1.5707963267948966"/></joint></robot>"#,
         link("base", 1.0, GOOD_INERTIA),
-        link("a", 0.0, r#"ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0""#),
-        link("tool", 2.0, r#"ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.03""#),
+        link(
+            "a",
+            0.0,
+            r#"ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0""#
+        ),
+        link(
+            "tool",
+            2.0,
+            r#"ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.03""#
+        ),
         joint("j1", "revolute", "base", "a", "")
     );
     let d = load(&text).unwrap();
@@ -242,18 +371,36 @@ fn fixed_joint_merging_moves_and_rotates_inertia() {
     assert!((c - zerog_dynamics::nalgebra::Vector3::new(0.5, 0.1, 0.0)).norm() < 1e-15);
     // About the com, the tool's x and y axes are swapped by the 90° turn.
     let ic = body.inertia_about_com();
-    assert!((ic[(0, 0)] - 0.02).abs() < 1e-15 && (ic[(1, 1)] - 0.01).abs() < 1e-15 && (ic[(2, 2)] - 0.03).abs() < 1e-15);
+    assert!(
+        (ic[(0, 0)] - 0.02).abs() < 1e-15
+            && (ic[(1, 1)] - 0.01).abs() < 1e-15
+            && (ic[(2, 2)] - 0.03).abs() < 1e-15
+    );
 }
 
 #[test]
 fn every_fixture_robot_loads() {
-    for (name, tip) in [("ur3", None), ("ur5", None), ("ur10", None), ("xarm7", None), ("panda", Some("panda_hand")), ("kinova", None), ("z1", Some("gripperStator")), ("so100", Some("gripper"))] {
+    for (name, tip) in [
+        ("ur3", None),
+        ("ur5", None),
+        ("ur10", None),
+        ("xarm7", None),
+        ("panda", Some("panda_hand")),
+        ("kinova", None),
+        ("z1", Some("gripperStator")),
+        ("so100", Some("gripper")),
+    ] {
         let path = format!("{FIXTURES}/urdf/{name}.urdf");
-        let d = RobotDescription::from_urdf_file(&path, &ChainSelection { base: None, tip }).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let d = RobotDescription::from_urdf_file(&path, &ChainSelection { base: None, tip })
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(d.dof() >= 5, "{name}");
         let mut ws = Workspace::<f64, 6>::new();
         if let Ok(m) = d.to_model::<f64, 6>() {
-            assert!(gravity_torque(&m, &mut ws, &SVector::zeros()).iter().all(|t| t.is_finite()));
+            assert!(
+                gravity_torque(&m, &mut ws, &SVector::zeros())
+                    .iter()
+                    .all(|t| t.is_finite())
+            );
         }
     }
 }

@@ -34,7 +34,11 @@ impl Rng {
 }
 
 /// A fixture robot's chain, as the Pinocchio fixtures choose it.
-pub fn fixture_robot<const N: usize>(name: &str, base: Option<&str>, tip: Option<&str>) -> Model<f64, N> {
+pub fn fixture_robot<const N: usize>(
+    name: &str,
+    base: Option<&str>,
+    tip: Option<&str>,
+) -> Model<f64, N> {
     let path = format!("{FIXTURES}/urdf/{name}.urdf");
     RobotDescription::from_urdf_file(path, &ChainSelection { base, tip })
         .unwrap()
