@@ -33,7 +33,7 @@ pub fn potential_energy<T: Real, const N: usize>(
         let b = &model.joint(i).body;
         // m·c in the base frame is R h + m p.
         let moment = ws.world_rotation[i] * b.first_moment + ws.world_translation[i] * b.mass;
-        v -= dot(&g, &moment);
+        v -= dot(g, &moment);
     }
     v
 }

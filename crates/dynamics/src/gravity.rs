@@ -5,7 +5,7 @@ use nalgebra::{SVector, Vector3};
 use crate::kinematics::joint_placements;
 use crate::model::Model;
 use crate::rnea::joint_torques_from_forces;
-use crate::spatial::{cross, unrotate};
+use crate::spatial::cross;
 use crate::{Real, Workspace};
 
 /// `G(q)`, the torque that balances gravity at rest (zero when the model's gravity is zero).
@@ -18,7 +18,7 @@ pub fn gravity_torque<T: Real, const N: usize>(
     // At rest only the base's upward acceleration −g propagates: no velocity products.
     let mut accel: Vector3<T> = -model.gravity();
     for i in 0..N {
-        accel = unrotate(&ws.rotation[i], &accel);
+        accel = ws.rotation[i].apply_transpose(&accel);
         let b = &model.joint(i).body;
         ws.force[i] = accel * b.mass;
         ws.moment[i] = cross(&b.first_moment, &accel);

@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
-use crate::spatial::{compose, dot, rotate, skew};
+use crate::spatial::{JointRotation, compose, dot, rotate, skew};
 
 /// A rigid body's inertial parameters, expressed in (and about the origin of) some frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,11 +70,30 @@ impl<T: Real> BodyInertia<T> {
     pub fn transformed(&self, rotation: &Matrix3<T>, translation: &Vector3<T>) -> Self {
         let h = rotate(rotation, &self.first_moment);
         let rotated = compose(&compose(rotation, &self.inertia), &rotation.transpose());
+        self.shifted(h, rotated, translation)
+    }
+
+    /// As [`BodyInertia::transformed`], for a joint rotation in factored form.
+    #[inline(always)]
+    pub(crate) fn transformed_by_joint(
+        &self,
+        rotation: &JointRotation<T>,
+        translation: &Vector3<T>,
+    ) -> Self {
+        let h = rotation.apply(&self.first_moment);
+        let rotated = rotation.apply_symmetric(&self.inertia);
+        self.shifted(h, rotated, translation)
+    }
+
+    /// The body with first moment `h` and inertia `rotated` (both already in the parent's
+    /// axes) seen from a reference point moved by `translation`.
+    #[inline(always)]
+    fn shifted(&self, h: Vector3<T>, rotated: Matrix3<T>, translation: &Vector3<T>) -> Self {
         // Shifting the reference point by r adds −[r×][h×] − [h×][r×] − m[r×]², which is
         // (2 r·h + m|r|²)·1 − r hᵀ − h rᵀ − m r rᵀ: symmetric, formed entry by entry.
         let r = translation;
         let m = self.mass;
-        let diagonal = (dot(&r, &h) + dot(&r, &h)) + r.dot(r) * m;
+        let diagonal = (dot(r, &h) + dot(r, &h)) + r.dot(r) * m;
         let entry = |a: usize, b: usize| -(r[a] * h[b] + h[a] * r[b] + m * r[a] * r[b]);
         let (xx, yy, zz) = (entry(0, 0), entry(1, 1), entry(2, 2));
         let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));

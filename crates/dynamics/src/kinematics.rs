@@ -4,7 +4,7 @@
 use nalgebra::{SVector, Vector3};
 
 use crate::model::{JointKind, Model};
-use crate::spatial::{axis_rotation, compose, cross, rotate, unrotate};
+use crate::spatial::{JointRotation, compose, cross, rotate};
 use crate::{Real, Workspace};
 
 /// Fills `ws.rotation[i]` and `ws.translation[i]`: the pose of body `i` in body `i − 1`.
@@ -20,16 +20,18 @@ pub(crate) fn joint_placements<T: Real, const N: usize>(
         match joint.kind {
             JointKind::Revolute => {
                 let (s, c) = q[i].joint_sin_cos();
-                let turn = axis_rotation(shape.axis_kind, &joint.axis, s, c);
-                ws.rotation[i] = if shape.rotation_is_identity {
-                    turn
-                } else {
-                    compose(&joint.rotation, &turn)
-                };
+                ws.rotation[i] = JointRotation::new(
+                    &joint.rotation,
+                    shape.rotation_is_identity,
+                    shape.axis_kind,
+                    &joint.axis,
+                    s,
+                    c,
+                );
                 ws.translation[i] = joint.translation;
             }
             JointKind::Prismatic => {
-                ws.rotation[i] = joint.rotation;
+                ws.rotation[i] = JointRotation::fixed(&joint.rotation, shape.rotation_is_identity);
                 ws.translation[i] =
                     joint.translation + rotate(&joint.rotation, &(joint.axis * q[i]));
             }
@@ -44,7 +46,7 @@ pub(crate) fn world_placements<T: Real, const N: usize>(ws: &mut Workspace<T, N>
     let mut origin = Vector3::zeros();
     for i in 0..N {
         origin += rotate(&rotation, &ws.translation[i]);
-        rotation = compose(&rotation, &ws.rotation[i]);
+        rotation = compose(&rotation, &ws.rotation[i].matrix());
         ws.world_rotation[i] = rotation;
         ws.world_translation[i] = origin;
     }
@@ -82,9 +84,9 @@ pub(crate) fn body_motion<T: Real, const N: usize>(
         let r = &ws.translation[i];
         // Acceleration of this body's origin, still in the parent's axes.
         let accel_parent = accel + omega_dot.cross(r) + cross(&omega, &omega.cross(r));
-        let omega_in = unrotate(&e, &omega);
-        let omega_dot_in = unrotate(&e, &omega_dot);
-        let accel_in = unrotate(&e, &accel_parent);
+        let omega_in = e.apply_transpose(&omega);
+        let omega_dot_in = e.apply_transpose(&omega_dot);
+        let accel_in = e.apply_transpose(&accel_parent);
         let axis = &joint.axis;
         match joint.kind {
             JointKind::Revolute => {

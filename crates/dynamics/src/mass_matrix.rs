@@ -27,8 +27,8 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
     for i in (0..N).rev() {
         let mut c = model.joint(i).body;
         if i + 1 < N {
-            let child =
-                ws.composite[i + 1].transformed(&ws.rotation[i + 1], &ws.translation[i + 1]);
+            let child = ws.composite[i + 1]
+                .transformed_by_joint(&ws.rotation[i + 1], &ws.translation[i + 1]);
             c = c.added(&child);
         }
         ws.composite[i] = c;
@@ -41,7 +41,7 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
         // The spatial force Ic·Sᵢ, at body i's origin: for a unit rotation about s,
         // f = s × h, n = I s; for a unit translation along s, f = m s, n = h × s.
         let (mut f, mut n): (Vector3<T>, Vector3<T>) = match joint.kind {
-            JointKind::Revolute => (cross(&s, &c.first_moment), rotate(&c.inertia, s)),
+            JointKind::Revolute => (cross(s, &c.first_moment), rotate(&c.inertia, s)),
             JointKind::Prismatic => (s * c.mass, c.first_moment.cross(s)),
         };
         m[(i, i)] = project(joint.kind, s, &f, &n) + joint.drive.armature;
@@ -49,8 +49,8 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
         for j in (0..i).rev() {
             let e = &ws.rotation[j + 1];
             let r = &ws.translation[j + 1];
-            f = rotate(e, &f);
-            n = rotate(e, &n) + cross(&r, &f);
+            f = e.apply(&f);
+            n = e.apply(&n) + cross(r, &f);
             let ancestor = model.joint(j);
             let v = project(ancestor.kind, &ancestor.axis, &f, &n);
             m[(i, j)] = v;

@@ -86,11 +86,11 @@ pub fn regressor<T: Real, const N: usize>(
                 continue;
             }
             let joint = model.joint(j);
-            let u = unrotate(&rotation_b, &rotate(&ws.world_rotation[j], &joint.axis));
+            let u = unrotate(rotation_b, &rotate(&ws.world_rotation[j], &joint.axis));
             // Joint j's unit motion seen from body b's origin, in body b's axes.
             let (lin, ang) = match joint.kind {
                 JointKind::Revolute => {
-                    let d = unrotate(&rotation_b, &(origin_b - ws.world_translation[j]));
+                    let d = unrotate(rotation_b, &(origin_b - ws.world_translation[j]));
                     (cross(&u, &d), u)
                 }
                 JointKind::Prismatic => (u, Vector3::zeros()),
@@ -125,7 +125,7 @@ fn body_columns<T: Real>(w: &Vector3<T>, dw: &Vector3<T>, a: &Vector3<T>) -> Bod
     let mut moment = [Vector3::zeros(); 10];
     for k in 0..3 {
         // h = e_k: f = ω̇×h + ω×(ω×h), n = h×a.
-        force[k + 1] = cross(&dw, &e[k]) + cross(&w, &cross(&w, &e[k]));
+        force[k + 1] = cross(dw, &e[k]) + cross(w, &cross(w, &e[k]));
         moment[k + 1] = e[k].cross(a);
     }
     // n = B ω̇ + ω×(B ω) for the symmetric basis B of Ixx, Ixy, Ixz, Iyy, Iyz, Izz.
@@ -142,7 +142,7 @@ fn body_columns<T: Real>(w: &Vector3<T>, dw: &Vector3<T>, a: &Vector3<T>) -> Bod
     let bdw = basis(dw);
     let bw = basis(w);
     for k in 0..6 {
-        moment[4 + k] = bdw[k] + cross(&w, &bw[k]);
+        moment[4 + k] = bdw[k] + cross(w, &bw[k]);
     }
     BodyColumns { force, moment }
 }

@@ -9,7 +9,7 @@ pub trait Real: RealField + Copy + Default {
     /// `true` for NaN.
     #[inline(always)]
     fn is_nan_value(self) -> bool {
-        self != self
+        self.partial_cmp(&self).is_none()
     }
     /// Widens (or copies) to `f64`.
     fn to_f64(self) -> f64;

@@ -135,3 +135,143 @@ pub fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
 pub fn dot<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> T {
     a.x * b.x + a.y * b.y + a.z * b.z
 }
+
+/// The orientation of a body in its parent at the current `q`, `E = R₀ · Rot(axis, q)`, kept in
+/// factored form: for an axis-aligned joint on an un-rotated origin (nearly every joint of a
+/// real arm) `E v` and `Eᵀ v` cost 6 operations instead of 15, which is most of what
+/// Pinocchio gains by specialising joint types at compile time.
+#[derive(Clone, Copy, Debug)]
+pub struct JointRotation<T: Real> {
+    kind: AxisKind,
+    sin: T,
+    cos: T,
+    /// The full `Rot(axis, q)` when the axis is not a coordinate axis.
+    general: Matrix3<T>,
+    /// `R₀`, the joint origin's fixed rotation.
+    fixed: Matrix3<T>,
+    fixed_is_identity: bool,
+}
+
+impl<T: Real> JointRotation<T> {
+    /// The identity (before the first evaluation).
+    pub fn identity() -> Self {
+        Self {
+            kind: AxisKind::X,
+            sin: T::zero(),
+            cos: T::one(),
+            general: Matrix3::identity(),
+            fixed: Matrix3::identity(),
+            fixed_is_identity: true,
+        }
+    }
+
+    /// `R₀ · Rot(axis, θ)` from `sin θ`, `cos θ`.
+    #[inline(always)]
+    pub fn new(
+        fixed: &Matrix3<T>,
+        fixed_is_identity: bool,
+        kind: AxisKind,
+        axis: &Vector3<T>,
+        sin: T,
+        cos: T,
+    ) -> Self {
+        let general = if kind == AxisKind::General {
+            axis_rotation(kind, axis, sin, cos)
+        } else {
+            Matrix3::identity()
+        };
+        Self {
+            kind,
+            sin,
+            cos,
+            general,
+            fixed: *fixed,
+            fixed_is_identity,
+        }
+    }
+
+    /// A fixed rotation only (a prismatic joint).
+    #[inline(always)]
+    pub fn fixed(fixed: &Matrix3<T>, fixed_is_identity: bool) -> Self {
+        Self {
+            kind: AxisKind::General,
+            sin: T::zero(),
+            cos: T::one(),
+            general: Matrix3::identity(),
+            fixed: *fixed,
+            fixed_is_identity,
+        }
+    }
+
+    #[inline(always)]
+    fn turn(&self, v: &Vector3<T>) -> Vector3<T> {
+        let (s, c) = (self.sin, self.cos);
+        match self.kind {
+            AxisKind::X => Vector3::new(v.x, c * v.y - s * v.z, s * v.y + c * v.z),
+            AxisKind::Y => Vector3::new(c * v.x + s * v.z, v.y, c * v.z - s * v.x),
+            AxisKind::Z => Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z),
+            AxisKind::General => rotate(&self.general, v),
+        }
+    }
+
+    #[inline(always)]
+    fn turn_back(&self, v: &Vector3<T>) -> Vector3<T> {
+        let (s, c) = (self.sin, self.cos);
+        match self.kind {
+            AxisKind::X => Vector3::new(v.x, c * v.y + s * v.z, c * v.z - s * v.y),
+            AxisKind::Y => Vector3::new(c * v.x - s * v.z, v.y, s * v.x + c * v.z),
+            AxisKind::Z => Vector3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z),
+            AxisKind::General => unrotate(&self.general, v),
+        }
+    }
+
+    /// `E v`: a child-frame vector in the parent frame.
+    #[inline(always)]
+    pub fn apply(&self, v: &Vector3<T>) -> Vector3<T> {
+        let t = self.turn(v);
+        if self.fixed_is_identity {
+            t
+        } else {
+            rotate(&self.fixed, &t)
+        }
+    }
+
+    /// `Eᵀ v`: a parent-frame vector in the child frame.
+    #[inline(always)]
+    pub fn apply_transpose(&self, v: &Vector3<T>) -> Vector3<T> {
+        if self.fixed_is_identity {
+            self.turn_back(v)
+        } else {
+            self.turn_back(&unrotate(&self.fixed, v))
+        }
+    }
+
+    /// `E S Eᵀ` for a symmetric `S` (an inertia moved to the parent's axes).
+    #[inline(always)]
+    pub fn apply_symmetric(&self, s: &Matrix3<T>) -> Matrix3<T> {
+        // E S Eᵀ = E (E S)ᵀ because S is symmetric.
+        let es = Matrix3::from_columns(&[
+            self.apply(&s.column(0).into_owned()),
+            self.apply(&s.column(1).into_owned()),
+            self.apply(&s.column(2).into_owned()),
+        ]);
+        let t = es.transpose();
+        Matrix3::from_columns(&[
+            self.apply(&t.column(0).into_owned()),
+            self.apply(&t.column(1).into_owned()),
+            self.apply(&t.column(2).into_owned()),
+        ])
+    }
+
+    /// The full matrix `E`.
+    #[inline(always)]
+    pub fn matrix(&self) -> Matrix3<T> {
+        let o = T::one();
+        let z = T::zero();
+        Matrix3::from_columns(&[
+            self.apply(&Vector3::new(o, z, z)),
+            self.apply(&Vector3::new(z, o, z)),
+            self.apply(&Vector3::new(z, z, o)),
+        ])
+    }
+}

@@ -10,13 +10,13 @@
 /// `(sin x, cos x)` in f64.
 #[inline(always)]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
-    const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-1;
-    const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
-    const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
-    const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
+    const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
+    const PIO2_1: f64 = 1.570_796_326_734_125_6;
+    const PIO2_2: f64 = 6.077_100_506_303_966e-11;
+    const PIO2_2T: f64 = 2.022_266_248_795_950_6e-21;
     // Adding and removing 1.5·2⁵² rounds to the nearest integer in the current rounding mode.
     const TO_INT: f64 = 1.5 / f64::EPSILON;
-    if !(x.abs() < 1.647_099_3e6) {
+    if x.is_nan() || x.abs() >= 1.647_099_3e6 {
         return (libm::sin(x), libm::cos(x));
     }
     let k = x * INV_PIO2 + TO_INT - TO_INT;
@@ -41,12 +41,12 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
 /// fdlibm `__kernel_sin(x, y, 1)`: sin(x + y) for |x + y| ≤ π/4, y the tail of x.
 #[inline(always)]
 fn kernel_sin(x: f64, y: f64) -> f64 {
-    const S1: f64 = -1.666_666_666_666_663_243_48e-1;
-    const S2: f64 = 8.333_333_333_322_489_461_24e-3;
-    const S3: f64 = -1.984_126_982_985_794_931_34e-4;
-    const S4: f64 = 2.755_731_370_707_006_767_89e-6;
-    const S5: f64 = -2.505_076_025_340_686_341_95e-8;
-    const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+    const S1: f64 = -1.666_666_666_666_663_2e-1;
+    const S2: f64 = 8.333_333_333_322_49e-3;
+    const S3: f64 = -1.984_126_982_985_795e-4;
+    const S4: f64 = 2.755_731_370_707_006_8e-6;
+    const S5: f64 = -2.505_076_025_340_686_3e-8;
+    const S6: f64 = 1.589_690_995_211_55e-10;
     let z = x * x;
     let w = z * z;
     let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
@@ -57,12 +57,12 @@ fn kernel_sin(x: f64, y: f64) -> f64 {
 /// fdlibm `__kernel_cos(x, y)`: cos(x + y) for |x + y| ≤ π/4.
 #[inline(always)]
 fn kernel_cos(x: f64, y: f64) -> f64 {
-    const C1: f64 = 4.166_666_666_666_660_190_37e-2;
-    const C2: f64 = -1.388_888_888_887_410_957_49e-3;
-    const C3: f64 = 2.480_158_728_947_672_941_78e-5;
-    const C4: f64 = -2.755_731_435_139_066_330_35e-7;
-    const C5: f64 = 2.087_572_321_298_174_827_90e-9;
-    const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+    const C1: f64 = 4.166_666_666_666_66e-2;
+    const C2: f64 = -1.388_888_888_887_411e-3;
+    const C3: f64 = 2.480_158_728_947_673e-5;
+    const C4: f64 = -2.755_731_435_139_066_3e-7;
+    const C5: f64 = 2.087_572_321_298_175e-9;
+    const C6: f64 = -1.135_964_755_778_819_5e-11;
     let z = x * x;
     let w = z * z;
     let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
@@ -79,18 +79,18 @@ pub fn sin_cos_f32(x: f32) -> (f32, f32) {
     const INV_PIO2: f32 = core::f32::consts::FRAC_2_PI;
     // π/2 split so that k·P1 and k·P2 are exact for |k| < 2¹².
     const P1: f32 = 1.570_312_5;
-    const P2: f32 = 4.837_512_969_970_703e-4;
-    const P3: f32 = 7.549_789_954_891_815e-8;
+    const P2: f32 = 4.837_513e-4;
+    const P3: f32 = 7.549_79e-8;
     const TO_INT: f32 = 1.5 / f32::EPSILON;
-    if !(x.abs() < 8192.0) {
+    if x.is_nan() || x.abs() >= 8192.0 {
         return (libm::sinf(x), libm::cosf(x));
     }
     let k = x * INV_PIO2 + TO_INT - TO_INT;
     let y = ((x - k * P1) - k * P2) - k * P3;
     let z = y * y;
-    let s = ((-1.951_529_589_1e-4 * z + 8.332_160_873_6e-3) * z - 1.666_665_461_1e-1) * z * y + y;
-    let c = ((2.443_315_711_809_948e-5 * z - 1.388_731_625_493_765e-3) * z
-        + 4.166_664_568_298_827e-2)
+    let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * y + y;
+    let c = ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z
+        + 4.166_664_6e-2)
         * z
         * z
         - 0.5 * z

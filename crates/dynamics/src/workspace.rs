@@ -5,12 +5,13 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
 use crate::inertia::BodyInertia;
+use crate::spatial::JointRotation;
 
 /// Per-joint scratch space for a chain of `N` joints.
 #[derive(Clone, Debug)]
 pub struct Workspace<T: Real, const N: usize> {
     /// Orientation of body `i` in body `i − 1` (the base for `i = 0`) at the current `q`.
-    pub(crate) rotation: [Matrix3<T>; N],
+    pub(crate) rotation: [JointRotation<T>; N],
     /// Origin of body `i` in body `i − 1` at the current `q`.
     pub(crate) translation: [Vector3<T>; N],
     /// Angular velocity of body `i`, in its own frame.
@@ -43,7 +44,7 @@ impl<T: Real, const N: usize> Workspace<T, N> {
         let v = Vector3::zeros();
         let m = Matrix3::zeros();
         Self {
-            rotation: [m; N],
+            rotation: [JointRotation::identity(); N],
             translation: [v; N],
             omega: [v; N],
             omega_dot: [v; N],
