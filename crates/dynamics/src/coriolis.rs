@@ -24,7 +24,7 @@ pub fn coriolis_matrix<T: Real, const N: usize>(
     qd: &SVector<T, N>,
 ) -> SMatrix<T, N, N> {
     joint_placements(model, ws, q);
-    world_placements(ws);
+    world_placements(model, ws);
 
     // Joint motion axes S_k, body velocities v_k and J̇ columns v_k × S_k, in the base frame,
     // as (linear part at the base origin, angular part).

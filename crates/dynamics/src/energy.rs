@@ -26,7 +26,7 @@ pub fn potential_energy<T: Real, const N: usize>(
     q: &SVector<T, N>,
 ) -> T {
     joint_placements(model, ws, q);
-    world_placements(ws);
+    world_placements(model, ws);
     let g = model.gravity();
     let mut v = T::zero();
     for i in 0..N {

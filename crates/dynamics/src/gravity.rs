@@ -18,8 +18,9 @@ pub fn gravity_torque<T: Real, const N: usize>(
     // At rest only the base's upward acceleration −g propagates: no velocity products.
     let mut accel: Vector3<T> = -model.gravity();
     for i in 0..N {
-        accel = ws.rotation[i].apply_transpose(&accel);
-        let b = &model.joint(i).body;
+        let joint = model.joint(i);
+        accel = ws.rotation[i].apply_transpose(&joint.rotation, &joint.axis, &accel);
+        let b = &joint.body;
         ws.force[i] = accel * b.mass;
         ws.moment[i] = cross(&b.first_moment, &accel);
     }

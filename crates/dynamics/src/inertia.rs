@@ -78,10 +78,11 @@ impl<T: Real> BodyInertia<T> {
     pub(crate) fn transformed_by_joint(
         &self,
         rotation: &JointRotation<T>,
+        joint: &crate::Joint<T>,
         translation: &Vector3<T>,
     ) -> Self {
-        let h = rotation.apply(&self.first_moment);
-        let rotated = rotation.apply_symmetric(&self.inertia);
+        let h = rotation.apply(&joint.rotation, &joint.axis, &self.first_moment);
+        let rotated = rotation.apply_symmetric(&joint.rotation, &joint.axis, &self.inertia);
         self.shifted(h, rotated, translation)
     }
 
@@ -93,7 +94,7 @@ impl<T: Real> BodyInertia<T> {
         // (2 r·h + m|r|²)·1 − r hᵀ − h rᵀ − m r rᵀ: symmetric, formed entry by entry.
         let r = translation;
         let m = self.mass;
-        let diagonal = (dot(r, &h) + dot(r, &h)) + r.dot(r) * m;
+        let diagonal = (dot(r, &h) + dot(r, &h)) + dot(r, r) * m;
         let entry = |a: usize, b: usize| -(r[a] * h[b] + h[a] * r[b] + m * r[a] * r[b]);
         let (xx, yy, zz) = (entry(0, 0), entry(1, 1), entry(2, 2));
         let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));

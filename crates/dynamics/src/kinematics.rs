@@ -20,18 +20,12 @@ pub(crate) fn joint_placements<T: Real, const N: usize>(
         match joint.kind {
             JointKind::Revolute => {
                 let (s, c) = q[i].joint_sin_cos();
-                ws.rotation[i] = JointRotation::new(
-                    &joint.rotation,
-                    shape.rotation_is_identity,
-                    shape.axis_kind,
-                    &joint.axis,
-                    s,
-                    c,
-                );
+                ws.rotation[i] =
+                    JointRotation::revolute(shape.rotation_is_identity, shape.axis_kind, s, c);
                 ws.translation[i] = joint.translation;
             }
             JointKind::Prismatic => {
-                ws.rotation[i] = JointRotation::fixed(&joint.rotation, shape.rotation_is_identity);
+                ws.rotation[i] = JointRotation::prismatic(shape.rotation_is_identity);
                 ws.translation[i] =
                     joint.translation + rotate(&joint.rotation, &(joint.axis * q[i]));
             }
@@ -41,12 +35,19 @@ pub(crate) fn joint_placements<T: Real, const N: usize>(
 
 /// Fills `ws.world_rotation[i]` and `ws.world_translation[i]` from the joint placements.
 #[inline(always)]
-pub(crate) fn world_placements<T: Real, const N: usize>(ws: &mut Workspace<T, N>) {
+pub(crate) fn world_placements<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    ws: &mut Workspace<T, N>,
+) {
     let mut rotation = nalgebra::Matrix3::identity();
     let mut origin = Vector3::zeros();
     for i in 0..N {
         origin += rotate(&rotation, &ws.translation[i]);
-        rotation = compose(&rotation, &ws.rotation[i].matrix());
+        let joint = model.joint(i);
+        rotation = compose(
+            &rotation,
+            &ws.rotation[i].matrix(&joint.rotation, &joint.axis),
+        );
         ws.world_rotation[i] = rotation;
         ws.world_translation[i] = origin;
     }
@@ -59,7 +60,7 @@ pub fn body_poses<T: Real, const N: usize>(
     q: &SVector<T, N>,
 ) -> [(nalgebra::Matrix3<T>, Vector3<T>); N] {
     joint_placements(model, ws, q);
-    world_placements(ws);
+    world_placements(model, ws);
     core::array::from_fn(|i| (ws.world_rotation[i], ws.world_translation[i]))
 }
 
@@ -84,9 +85,9 @@ pub(crate) fn body_motion<T: Real, const N: usize>(
         let r = &ws.translation[i];
         // Acceleration of this body's origin, still in the parent's axes.
         let accel_parent = accel + omega_dot.cross(r) + cross(&omega, &omega.cross(r));
-        let omega_in = e.apply_transpose(&omega);
-        let omega_dot_in = e.apply_transpose(&omega_dot);
-        let accel_in = e.apply_transpose(&accel_parent);
+        let omega_in = e.apply_transpose(&joint.rotation, &joint.axis, &omega);
+        let omega_dot_in = e.apply_transpose(&joint.rotation, &joint.axis, &omega_dot);
+        let accel_in = e.apply_transpose(&joint.rotation, &joint.axis, &accel_parent);
         let axis = &joint.axis;
         match joint.kind {
             JointKind::Revolute => {

@@ -5,7 +5,7 @@ use nalgebra::{SMatrix, SVector, Vector3};
 
 use crate::kinematics::joint_placements;
 use crate::model::{JointKind, Model};
-use crate::spatial::{cross, rotate};
+use crate::spatial::{cross, dot, rotate};
 use crate::{Real, Workspace};
 
 /// `M(q)`, symmetric positive definite for a physically consistent model.
@@ -27,8 +27,11 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
     for i in (0..N).rev() {
         let mut c = model.joint(i).body;
         if i + 1 < N {
-            let child = ws.composite[i + 1]
-                .transformed_by_joint(&ws.rotation[i + 1], &ws.translation[i + 1]);
+            let child = ws.composite[i + 1].transformed_by_joint(
+                &ws.rotation[i + 1],
+                model.joint(i + 1),
+                &ws.translation[i + 1],
+            );
             c = c.added(&child);
         }
         ws.composite[i] = c;
@@ -49,8 +52,9 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
         for j in (0..i).rev() {
             let e = &ws.rotation[j + 1];
             let r = &ws.translation[j + 1];
-            f = e.apply(&f);
-            n = e.apply(&n) + cross(r, &f);
+            let next = model.joint(j + 1);
+            f = e.apply(&next.rotation, &next.axis, &f);
+            n = e.apply(&next.rotation, &next.axis, &n) + cross(r, &f);
             let ancestor = model.joint(j);
             let v = project(ancestor.kind, &ancestor.axis, &f, &n);
             m[(i, j)] = v;
@@ -63,7 +67,7 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
 #[inline(always)]
 fn project<T: Real>(kind: JointKind, axis: &Vector3<T>, f: &Vector3<T>, n: &Vector3<T>) -> T {
     match kind {
-        JointKind::Revolute => axis.dot(n),
-        JointKind::Prismatic => axis.dot(f),
+        JointKind::Revolute => dot(axis, n),
+        JointKind::Prismatic => dot(axis, f),
     }
 }

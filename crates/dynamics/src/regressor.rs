@@ -72,7 +72,7 @@ pub fn regressor<T: Real, const N: usize>(
     out: &mut Regressor<T, N>,
 ) {
     joint_placements(model, ws, q);
-    world_placements(ws);
+    world_placements(model, ws);
     body_motion(model, ws, qd, qdd);
     let zero = T::zero();
     for b in 0..N {

@@ -137,141 +137,137 @@ pub fn dot<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> T {
 }
 
 /// The orientation of a body in its parent at the current `q`, `E = R₀ · Rot(axis, q)`, kept in
-/// factored form: for an axis-aligned joint on an un-rotated origin (nearly every joint of a
-/// real arm) `E v` and `Eᵀ v` cost 6 operations instead of 15, which is most of what
-/// Pinocchio gains by specialising joint types at compile time.
+/// factored form (just `sin q`, `cos q` and what kind of joint it is; `R₀` and the axis stay in
+/// the model): for an axis-aligned joint on an un-rotated origin (nearly every joint of a real
+/// arm) `E v` and `Eᵀ v` cost 6 operations instead of 15, which is most of what Pinocchio gains
+/// by specialising joint types at compile time.
 #[derive(Clone, Copy, Debug)]
 pub struct JointRotation<T: Real> {
-    kind: AxisKind,
+    turn: Turn,
+    fixed_is_identity: bool,
     sin: T,
     cos: T,
-    /// The full `Rot(axis, q)` when the axis is not a coordinate axis.
-    general: Matrix3<T>,
-    /// `R₀`, the joint origin's fixed rotation.
-    fixed: Matrix3<T>,
-    fixed_is_identity: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Turn {
+    X,
+    Y,
+    Z,
+    General,
+    /// A prismatic joint: no rotation beyond `R₀`.
+    None,
 }
 
 impl<T: Real> JointRotation<T> {
     /// The identity (before the first evaluation).
     pub fn identity() -> Self {
         Self {
-            kind: AxisKind::X,
+            turn: Turn::None,
+            fixed_is_identity: true,
             sin: T::zero(),
             cos: T::one(),
-            general: Matrix3::identity(),
-            fixed: Matrix3::identity(),
-            fixed_is_identity: true,
         }
     }
 
     /// `R₀ · Rot(axis, θ)` from `sin θ`, `cos θ`.
     #[inline(always)]
-    pub fn new(
-        fixed: &Matrix3<T>,
-        fixed_is_identity: bool,
-        kind: AxisKind,
-        axis: &Vector3<T>,
-        sin: T,
-        cos: T,
-    ) -> Self {
-        let general = if kind == AxisKind::General {
-            axis_rotation(kind, axis, sin, cos)
-        } else {
-            Matrix3::identity()
+    pub fn revolute(fixed_is_identity: bool, kind: AxisKind, sin: T, cos: T) -> Self {
+        let turn = match kind {
+            AxisKind::X => Turn::X,
+            AxisKind::Y => Turn::Y,
+            AxisKind::Z => Turn::Z,
+            AxisKind::General => Turn::General,
         };
         Self {
-            kind,
+            turn,
+            fixed_is_identity,
             sin,
             cos,
-            general,
-            fixed: *fixed,
-            fixed_is_identity,
         }
     }
 
-    /// A fixed rotation only (a prismatic joint).
+    /// `R₀` alone (a prismatic joint).
     #[inline(always)]
-    pub fn fixed(fixed: &Matrix3<T>, fixed_is_identity: bool) -> Self {
+    pub fn prismatic(fixed_is_identity: bool) -> Self {
         Self {
-            kind: AxisKind::General,
+            turn: Turn::None,
+            fixed_is_identity,
             sin: T::zero(),
             cos: T::one(),
-            general: Matrix3::identity(),
-            fixed: *fixed,
-            fixed_is_identity,
         }
     }
 
+    /// `Rot(axis, ±θ) v` (`sign` −1 for the inverse).
     #[inline(always)]
-    fn turn(&self, v: &Vector3<T>) -> Vector3<T> {
-        let (s, c) = (self.sin, self.cos);
-        match self.kind {
-            AxisKind::X => Vector3::new(v.x, c * v.y - s * v.z, s * v.y + c * v.z),
-            AxisKind::Y => Vector3::new(c * v.x + s * v.z, v.y, c * v.z - s * v.x),
-            AxisKind::Z => Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z),
-            AxisKind::General => rotate(&self.general, v),
+    fn turn(&self, axis: &Vector3<T>, v: &Vector3<T>, s: T) -> Vector3<T> {
+        let c = self.cos;
+        match self.turn {
+            Turn::X => Vector3::new(v.x, c * v.y - s * v.z, s * v.y + c * v.z),
+            Turn::Y => Vector3::new(c * v.x + s * v.z, v.y, c * v.z - s * v.x),
+            Turn::Z => Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z),
+            // Rodrigues: v c + (a × v) s + a (a·v)(1 − c).
+            Turn::General => v * c + cross(axis, v) * s + axis * (dot(axis, v) * (T::one() - c)),
+            Turn::None => *v,
         }
     }
 
+    /// `E v`: a child-frame vector in the parent frame; `joint` is the joint this rotation was
+    /// made for (its fixed rotation and axis).
     #[inline(always)]
-    fn turn_back(&self, v: &Vector3<T>) -> Vector3<T> {
-        let (s, c) = (self.sin, self.cos);
-        match self.kind {
-            AxisKind::X => Vector3::new(v.x, c * v.y + s * v.z, c * v.z - s * v.y),
-            AxisKind::Y => Vector3::new(c * v.x - s * v.z, v.y, s * v.x + c * v.z),
-            AxisKind::Z => Vector3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z),
-            AxisKind::General => unrotate(&self.general, v),
-        }
-    }
-
-    /// `E v`: a child-frame vector in the parent frame.
-    #[inline(always)]
-    pub fn apply(&self, v: &Vector3<T>) -> Vector3<T> {
-        let t = self.turn(v);
+    pub fn apply(&self, fixed: &Matrix3<T>, axis: &Vector3<T>, v: &Vector3<T>) -> Vector3<T> {
+        let t = self.turn(axis, v, self.sin);
         if self.fixed_is_identity {
             t
         } else {
-            rotate(&self.fixed, &t)
+            rotate(fixed, &t)
         }
     }
 
     /// `Eᵀ v`: a parent-frame vector in the child frame.
     #[inline(always)]
-    pub fn apply_transpose(&self, v: &Vector3<T>) -> Vector3<T> {
-        if self.fixed_is_identity {
-            self.turn_back(v)
+    pub fn apply_transpose(
+        &self,
+        fixed: &Matrix3<T>,
+        axis: &Vector3<T>,
+        v: &Vector3<T>,
+    ) -> Vector3<T> {
+        let u = if self.fixed_is_identity {
+            *v
         } else {
-            self.turn_back(&unrotate(&self.fixed, v))
-        }
+            unrotate(fixed, v)
+        };
+        self.turn(axis, &u, -self.sin)
     }
 
     /// `E S Eᵀ` for a symmetric `S` (an inertia moved to the parent's axes).
     #[inline(always)]
-    pub fn apply_symmetric(&self, s: &Matrix3<T>) -> Matrix3<T> {
-        // E S Eᵀ = E (E S)ᵀ because S is symmetric.
-        let es = Matrix3::from_columns(&[
-            self.apply(&s.column(0).into_owned()),
-            self.apply(&s.column(1).into_owned()),
-            self.apply(&s.column(2).into_owned()),
-        ]);
-        let t = es.transpose();
-        Matrix3::from_columns(&[
-            self.apply(&t.column(0).into_owned()),
-            self.apply(&t.column(1).into_owned()),
-            self.apply(&t.column(2).into_owned()),
-        ])
+    pub fn apply_symmetric(
+        &self,
+        fixed: &Matrix3<T>,
+        axis: &Vector3<T>,
+        s: &Matrix3<T>,
+    ) -> Matrix3<T> {
+        // E S Eᵀ = E (E S)ᵀ because S is symmetric: rotate the columns, then the rows.
+        let col = |k: usize| Vector3::new(s[(0, k)], s[(1, k)], s[(2, k)]);
+        let a0 = self.apply(fixed, axis, &col(0));
+        let a1 = self.apply(fixed, axis, &col(1));
+        let a2 = self.apply(fixed, axis, &col(2));
+        let r0 = self.apply(fixed, axis, &Vector3::new(a0.x, a1.x, a2.x));
+        let r1 = self.apply(fixed, axis, &Vector3::new(a0.y, a1.y, a2.y));
+        let r2 = self.apply(fixed, axis, &Vector3::new(a0.z, a1.z, a2.z));
+        Matrix3::from_columns(&[r0, r1, r2])
     }
 
     /// The full matrix `E`.
     #[inline(always)]
-    pub fn matrix(&self) -> Matrix3<T> {
+    pub fn matrix(&self, fixed: &Matrix3<T>, axis: &Vector3<T>) -> Matrix3<T> {
         let o = T::one();
         let z = T::zero();
         Matrix3::from_columns(&[
-            self.apply(&Vector3::new(o, z, z)),
-            self.apply(&Vector3::new(z, o, z)),
-            self.apply(&Vector3::new(z, z, o)),
+            self.apply(fixed, axis, &Vector3::new(o, z, z)),
+            self.apply(fixed, axis, &Vector3::new(z, o, z)),
+            self.apply(fixed, axis, &Vector3::new(z, z, o)),
         ])
     }
 }
