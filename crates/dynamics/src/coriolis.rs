@@ -4,17 +4,125 @@
 //!
 //! Method: with body Jacobians `J_b` in base-frame Plücker coordinates, the Christoffel-
 //! consistent factorisation is `C = Σ_b J_bᵀ (I_b J̇_b + B_b J_b)` with
-//! `B(I, v) = ½ [(v×*) I − I (v×) + (I v)×̄*]` (Echeandia & Wensing, 2021). For a serial
-//! chain the sum over bodies collapses onto composite quantities: column `k` of `J̇` is
-//! `v_k × S_k`, and every entry `C_jk` only needs the composite `I` and `B` of the bodies
-//! beyond `max(j, k)`, accumulated once from the tip.
+//! `B(I, v) = ½ [(v×*) I − I (v×) + (I v)×̄*]` (Echeandia & Wensing, 2021). For a serial chain
+//! every entry `C_jk` needs only the composite `I` and `B` of the bodies beyond `max(j, k)`,
+//! accumulated once from the tip. `B` is never formed as a 6×6 matrix: its first two terms are
+//! `[[0, −[a×]], [[a×], Σ]]` with `a = m v_lin + ω×h` and a symmetric 3×3 `Σ`, and its last term
+//! is a cross product with the momentum `I v`; all three add up over bodies, so each composite
+//! `B` is a 3-vector, a symmetric matrix and a momentum.
 
-use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
+use crate::inertia::BodyInertia;
 use crate::kinematics::{joint_placements, world_placements};
 use crate::model::{JointKind, Model};
-use crate::spatial::{cross, skew};
+use crate::spatial::{cross, dot, rotate};
 use crate::{Real, Workspace};
+
+/// A spatial vector as (linear part at the base origin, angular part), or a wrench as
+/// (force, moment about the base origin).
+#[derive(Clone, Copy)]
+struct Spatial<T: Real> {
+    lin: Vector3<T>,
+    ang: Vector3<T>,
+}
+
+impl<T: Real> Spatial<T> {
+    fn zero() -> Self {
+        Self {
+            lin: Vector3::zeros(),
+            ang: Vector3::zeros(),
+        }
+    }
+
+    /// Motion · force.
+    #[inline(always)]
+    fn pair(&self, force: &Spatial<T>) -> T {
+        dot(&self.lin, &force.lin) + dot(&self.ang, &force.ang)
+    }
+
+    /// Motion cross motion, `self × x`.
+    #[inline(always)]
+    fn cross_motion(&self, x: &Spatial<T>) -> Spatial<T> {
+        Spatial {
+            lin: cross(&self.ang, &x.lin) + cross(&self.lin, &x.ang),
+            ang: cross(&self.ang, &x.ang),
+        }
+    }
+
+    /// Motion cross force, `self ×* f`.
+    #[inline(always)]
+    fn cross_force(&self, f: &Spatial<T>) -> Spatial<T> {
+        Spatial {
+            lin: cross(&self.ang, &f.lin),
+            ang: cross(&self.ang, &f.ang) + cross(&self.lin, &f.lin),
+        }
+    }
+}
+
+/// Spatial inertia times motion: force `m v − h×ω`, moment `I ω + h×v`.
+#[inline(always)]
+fn inertia_times<T: Real>(b: &BodyInertia<T>, x: &Spatial<T>) -> Spatial<T> {
+    Spatial {
+        lin: x.lin * b.mass - cross(&b.first_moment, &x.ang),
+        ang: rotate(&b.inertia, &x.ang) + cross(&b.first_moment, &x.lin),
+    }
+}
+
+/// The composite of `(v×*) I − I (v×)` over bodies: `[[0, −[a×]], [[a×], Σ]]`.
+#[derive(Clone, Copy)]
+struct Variation<T: Real> {
+    a: Vector3<T>,
+    sigma: Matrix3<T>,
+}
+
+impl<T: Real> Variation<T> {
+    /// Of one body with (base-frame) inertia `b` moving with velocity `v`.
+    #[inline(always)]
+    fn of(b: &BodyInertia<T>, v: &Spatial<T>) -> Self {
+        let (vl, w, h) = (&v.lin, &v.ang, &b.first_moment);
+        let a = vl * b.mass + cross(w, h);
+        // Σ = 2(v·h)1 − h vᵀ − v hᵀ + ([ω×] I − I [ω×]); the commutator of a skew and a
+        // symmetric matrix is symmetric, and [ω×] I has columns ω × I_k.
+        let wi = Matrix3::from_columns(&[
+            cross(w, &b.inertia.column(0).into_owned()),
+            cross(w, &b.inertia.column(1).into_owned()),
+            cross(w, &b.inertia.column(2).into_owned()),
+        ]);
+        let two_vh = dot(vl, h) + dot(vl, h);
+        let entry = |i: usize, j: usize| {
+            let diagonal = if i == j { two_vh } else { T::zero() };
+            diagonal - h[i] * vl[j] - vl[i] * h[j] + wi[(i, j)] + wi[(j, i)]
+        };
+        let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));
+        let sigma = Matrix3::new(
+            entry(0, 0),
+            xy,
+            xz,
+            xy,
+            entry(1, 1),
+            yz,
+            xz,
+            yz,
+            entry(2, 2),
+        );
+        Self { a, sigma }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, other: &Self) {
+        self.a += other.a;
+        self.sigma += other.sigma;
+    }
+
+    #[inline(always)]
+    fn times(&self, x: &Spatial<T>) -> Spatial<T> {
+        Spatial {
+            lin: cross(&x.ang, &self.a),
+            ang: cross(&self.a, &x.lin) + rotate(&self.sigma, &x.ang),
+        }
+    }
+}
 
 /// `C(q, q̇)`, Christoffel-consistent.
 pub fn coriolis_matrix<T: Real, const N: usize>(
@@ -26,114 +134,72 @@ pub fn coriolis_matrix<T: Real, const N: usize>(
     joint_placements(model, ws, q);
     world_placements(model, ws);
 
-    // Joint motion axes S_k, body velocities v_k and J̇ columns v_k × S_k, in the base frame,
-    // as (linear part at the base origin, angular part).
-    let mut axes = [Vector6::<T>::zeros(); N];
-    let mut axes_dot = [Vector6::<T>::zeros(); N];
-    let mut velocity = Vector6::<T>::zeros();
-    let mut velocities = [Vector6::<T>::zeros(); N];
+    // Joint axes S_k, body velocities v_k and J̇ columns v_k × S_k, in the base frame.
+    let mut axes = [Spatial::zero(); N];
+    let mut axes_dot = [Spatial::zero(); N];
+    let mut velocities = [Spatial::zero(); N];
+    let mut velocity = Spatial::zero();
     for k in 0..N {
         let joint = model.joint(k);
-        let u = ws.world_rotation[k] * joint.axis;
+        let u = rotate(&ws.world_rotation[k], &joint.axis);
         let s = match joint.kind {
-            JointKind::Revolute => join(&cross(&ws.world_translation[k], &u), &u),
-            JointKind::Prismatic => join(&u, &Vector3::zeros()),
+            JointKind::Revolute => Spatial {
+                lin: cross(&ws.world_translation[k], &u),
+                ang: u,
+            },
+            JointKind::Prismatic => Spatial {
+                lin: u,
+                ang: Vector3::zeros(),
+            },
         };
-        velocity += s * qd[k];
+        velocity.lin += s.lin * qd[k];
+        velocity.ang += s.ang * qd[k];
         axes[k] = s;
         velocities[k] = velocity;
-        axes_dot[k] = motion_cross(&velocity, &s);
+        axes_dot[k] = velocity.cross_motion(&s);
     }
 
-    let mut composite_inertia = Matrix6::<T>::zeros();
-    let mut composite_b = Matrix6::<T>::zeros();
-    let mut c = SMatrix::<T, N, N>::zeros();
     let half = T::lit(0.5);
+    let mut inertia = BodyInertia::zero();
+    let mut variation = Variation {
+        a: Vector3::zeros(),
+        sigma: Matrix3::zeros(),
+    };
+    let mut momentum = Spatial::zero();
+    let mut c = SMatrix::<T, N, N>::zeros();
     for m in (0..N).rev() {
-        let body = &model.joint(m).body;
-        let inertia =
-            spatial_inertia(&body.transformed(&ws.world_rotation[m], &ws.world_translation[m]));
+        let body = model
+            .joint(m)
+            .body
+            .transformed(&ws.world_rotation[m], &ws.world_translation[m]);
         let v = &velocities[m];
-        let momentum = inertia * v;
-        composite_b += (force_cross(v) * inertia - inertia * motion_cross_matrix(v)
-            + force_cross_bar(&momentum))
-            * half;
-        composite_inertia += inertia;
+        let p = inertia_times(&body, v);
+        momentum.lin += p.lin;
+        momentum.ang += p.ang;
+        variation.add(&Variation::of(&body, v));
+        inertia = inertia.added(&body);
 
+        // B_c S = ½ (D_c S + S ×* h_c) and B_cᵀ S = ½ (D_c S − S ×* h_c), D_c symmetric.
         let s = &axes[m];
-        // Column m, rows j ≤ m.
-        let f1 = composite_inertia * axes_dot[m] + composite_b * s;
+        let ds = variation.times(s);
+        let xs = s.cross_force(&momentum);
+        let ics_dot = inertia_times(&inertia, &axes_dot[m]);
+        let f1 = Spatial {
+            lin: ics_dot.lin + (ds.lin + xs.lin) * half,
+            ang: ics_dot.ang + (ds.ang + xs.ang) * half,
+        };
+        let f2 = inertia_times(&inertia, s);
+        let f3 = Spatial {
+            lin: (ds.lin - xs.lin) * half,
+            ang: (ds.ang - xs.ang) * half,
+        };
+        // Column m, rows j ≤ m; row m, columns k < m.
         for j in 0..=m {
-            c[(j, m)] = axes[j].dot(&f1);
+            c[(j, m)] = axes[j].pair(&f1);
         }
-        // Row m, columns k < m.
-        let f2 = composite_inertia * s;
-        let f3 = composite_b.tr_mul(s);
         for k in 0..m {
-            c[(m, k)] = f2.dot(&axes_dot[k]) + f3.dot(&axes[k]);
+            c[(m, k)] = axes_dot[k].pair(&f2) + axes[k].pair(&f3);
         }
     }
     c
-}
-
-#[inline(always)]
-fn join<T: Real>(top: &Vector3<T>, bottom: &Vector3<T>) -> Vector6<T> {
-    Vector6::new(top.x, top.y, top.z, bottom.x, bottom.y, bottom.z)
-}
-
-#[inline(always)]
-fn parts<T: Real>(x: &Vector6<T>) -> (Vector3<T>, Vector3<T>) {
-    (
-        Vector3::new(x[0], x[1], x[2]),
-        Vector3::new(x[3], x[4], x[5]),
-    )
-}
-
-/// Motion cross product `a × b` for motions (linear, angular).
-#[inline(always)]
-fn motion_cross<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> Vector6<T> {
-    let (av, aw) = parts(a);
-    let (bv, bw) = parts(b);
-    join(&(cross(&aw, &bv) + cross(&av, &bw)), &cross(&aw, &bw))
-}
-
-fn blocks<T: Real>(
-    tl: &Matrix3<T>,
-    tr: &Matrix3<T>,
-    bl: &Matrix3<T>,
-    br: &Matrix3<T>,
-) -> Matrix6<T> {
-    let mut m = Matrix6::zeros();
-    m.fixed_view_mut::<3, 3>(0, 0).copy_from(tl);
-    m.fixed_view_mut::<3, 3>(0, 3).copy_from(tr);
-    m.fixed_view_mut::<3, 3>(3, 0).copy_from(bl);
-    m.fixed_view_mut::<3, 3>(3, 3).copy_from(br);
-    m
-}
-
-/// The matrix of `x ↦ v × x` on motions.
-fn motion_cross_matrix<T: Real>(v: &Vector6<T>) -> Matrix6<T> {
-    let (lin, ang) = parts(v);
-    let (w, l) = (skew(&ang), skew(&lin));
-    blocks(&w, &l, &Matrix3::zeros(), &w)
-}
-
-/// The matrix of `f ↦ v ×* f` on forces (force, moment).
-fn force_cross<T: Real>(v: &Vector6<T>) -> Matrix6<T> {
-    let (lin, ang) = parts(v);
-    let (w, l) = (skew(&ang), skew(&lin));
-    blocks(&w, &Matrix3::zeros(), &l, &w)
-}
-
-/// The matrix of `x ↦ x ×* f` for a fixed force `f` (the "×̄*" operator).
-fn force_cross_bar<T: Real>(f: &Vector6<T>) -> Matrix6<T> {
-    let (force, moment) = parts(f);
-    let sf = -skew(&force);
-    blocks(&Matrix3::zeros(), &sf, &sf, &(-skew(&moment)))
-}
-
-/// The 6×6 spatial inertia `[[m 1, −[h×]], [[h×], I]]` at the frame origin.
-fn spatial_inertia<T: Real>(b: &crate::BodyInertia<T>) -> Matrix6<T> {
-    let sh = skew(&b.first_moment);
-    blocks(&(Matrix3::identity() * b.mass), &(-sh), &sh, &b.inertia)
 }
