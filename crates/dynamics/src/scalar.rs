@@ -21,17 +21,8 @@ pub trait Real: RealField + Copy + Default {
 
     /// The sign of `self` with `sign(0) = 0`, as Coulomb friction and the VS term need
     /// (`f64::signum(0.0)` is 1.0, which would inject a torque at rest). NaN maps to 0.
-    #[inline(always)]
-    fn sign_or_zero(self) -> Self {
-        let zero = Self::zero();
-        if self > zero {
-            Self::one()
-        } else if self < zero {
-            -Self::one()
-        } else {
-            zero
-        }
-    }
+    /// Branch-free, so a servo step's instruction count does not depend on the velocity's sign.
+    fn sign_or_zero(self) -> Self;
 }
 
 impl Real for f64 {
@@ -51,6 +42,10 @@ impl Real for f64 {
     fn joint_sin_cos(self) -> (Self, Self) {
         crate::trig::sin_cos_f64(self)
     }
+    #[inline(always)]
+    fn sign_or_zero(self) -> Self {
+        ((self > 0.0) as i32 - (self < 0.0) as i32) as f64
+    }
 }
 
 impl Real for f32 {
@@ -69,5 +64,29 @@ impl Real for f32 {
     #[inline(always)]
     fn joint_sin_cos(self) -> (Self, Self) {
         crate::trig::sin_cos_f32(self)
+    }
+    #[inline(always)]
+    fn sign_or_zero(self) -> Self {
+        ((self > 0.0) as i32 - (self < 0.0) as i32) as f32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    #[test]
+    fn sign_of_zero_is_zero() {
+        for (x, s) in [
+            (2.5, 1.0),
+            (-1e-300, -1.0),
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (f64::NAN, 0.0),
+            (f64::INFINITY, 1.0),
+        ] {
+            assert_eq!(Real::sign_or_zero(x), s, "f64 sign of {x}");
+            assert_eq!(Real::sign_or_zero(x as f32), s as f32, "f32 sign of {x}");
+        }
     }
 }
