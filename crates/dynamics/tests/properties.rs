@@ -222,3 +222,46 @@ fn rk4_conserves_energy_to_fourth_order() {
         "drift {fine:e} J vs kinetic energy {kinetic:e} J"
     );
 }
+
+#[test]
+fn parameters_round_trip_through_the_model() {
+    for (name, model) in robots() {
+        let p = model.parameters();
+        let mut copy = model.clone();
+        copy.set_parameters(&p).unwrap();
+        assert_eq!(
+            copy, model,
+            "{name}: writing back what was read changes nothing"
+        );
+        let flat = zerog_dynamics::Parameters::<f64, 6>::from_slice(p.as_slice()).unwrap();
+        assert_eq!(flat, p);
+        assert!(zerog_dynamics::Parameters::<f64, 6>::from_slice(&p.as_slice()[1..]).is_none());
+        // A changed parameter changes the dynamics exactly as the regressor says.
+        let mut q2 = p;
+        q2.links[2][0] += 10.0; // 10 kg more on link 3
+        let mut heavier = model.clone();
+        heavier.set_parameters(&q2).unwrap();
+        let mut ws = Workspace::new();
+        let mut y = Regressor::default();
+        let (q, qd, qdd) = (
+            SVector::from_element(0.3),
+            SVector::from_element(0.2),
+            SVector::from_element(0.1),
+        );
+        regressor(&model, &mut ws, &q, &qd, &qdd, &mut y);
+        let predicted = inverse_dynamics(&model, &mut ws, &q, &qd, &qdd)
+            + SVector::<f64, 6>::from_fn(|j, _| y.rows[j][2][0] * 10.0);
+        let e = relative_error(
+            inverse_dynamics(&heavier, &mut ws, &q, &qd, &qdd).as_slice(),
+            predicted.as_slice(),
+        );
+        assert!(e < 1e-12, "{name}: {e:e}");
+        // Negative masses are refused by name.
+        let mut bad = p;
+        bad.links[1][0] = -1.0;
+        assert_eq!(
+            copy.set_parameters(&bad),
+            Err(zerog_dynamics::ModelError::NegativeMass { joint: 1 })
+        );
+    }
+}
