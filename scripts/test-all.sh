@@ -23,6 +23,9 @@ fi
 step "Python environment (.venv: Pinocchio 4.1, example-robot-data, numpy, pytest)"
 python=$(scripts/python-env.sh)
 
+step "zerog Python package (abi3 wheel by maturin, installed into .venv)"
+python=$(scripts/python-package.sh)
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
 

@@ -1,0 +1,720 @@
+//! The joint controllers from Python: `PdPlus`, `VariableStructure`, `CascadedPdPlus`,
+//! `ComputedTorque`, each a subclass of `Controller`, whose `step(t, q, qd)` returns the torque
+//! of the Rust servo step (and `step_into` writes it into an array).
+//!
+//! Python gives the time `t` of each step; the servo step takes the measured period, so the
+//! binding passes `t − t_previous` (the first step after construction or `reset` starts the
+//! controller's clock at `t` and passes `servo_period`, which only the checks see). A time
+//! that does not increase is a `NonPositivePeriod` fault, as on the firmware.
+
+use numpy::PyArray1;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use zerog_controllers::{
+    CascadeGains, CascadeLaw, ComputedTorqueGains, ComputedTorqueLaw, ControlLaw, Controller,
+    Fault, FaultTorque, GravityMode, ModelFeedforward, PdGains, PdPlusLaw, ReferenceSample,
+    SafetyConfig, Status, SwitchingGains, VariableStructureLaw, VelocityFeedforward,
+};
+use zerog_dynamics::Model;
+use zerog_dynamics::nalgebra::SVector;
+
+use crate::arrays::{input, output, shape_str};
+use crate::dispatch::{MAX_DOF, with_dof};
+use crate::errors::{ConfigError, guard};
+use crate::model::PyModel;
+use crate::references::{AnyReference, PyReference, config_error};
+
+/// A control law's gains, independent of the compiled joint count.
+#[derive(Clone, Debug)]
+enum LawSpec {
+    PdPlus {
+        kp: Vec<f64>,
+        kd: Vec<f64>,
+    },
+    VariableStructure {
+        kp: Vec<f64>,
+        kd: Vec<f64>,
+        upsilon: Vec<f64>,
+        boundary_layer: Vec<f64>,
+    },
+    Cascade {
+        position_kp: Vec<f64>,
+        position_kd: Vec<f64>,
+        velocity_kp: Vec<f64>,
+        velocity_kd: Vec<f64>,
+        derivative_filter_time: f64,
+        velocity_feedforward: VelocityFeedforward,
+    },
+    ComputedTorque {
+        kp: Vec<f64>,
+        kd: Vec<f64>,
+    },
+}
+
+/// The four laws as one type, so one controller type per joint count serves them all.
+#[derive(Clone, Debug)]
+enum AnyLaw<const N: usize> {
+    PdPlus(PdPlusLaw<f64, N>),
+    VariableStructure(VariableStructureLaw<f64, N>),
+    Cascade(CascadeLaw<f64, N>),
+    ComputedTorque(ComputedTorqueLaw<f64, N>),
+}
+
+impl<const N: usize> ControlLaw<f64, N> for AnyLaw<N> {
+    #[inline]
+    fn torque(
+        &mut self,
+        model: &mut ModelFeedforward<f64, N>,
+        desired: &ReferenceSample<f64, N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        period: f64,
+    ) -> SVector<f64, N> {
+        match self {
+            AnyLaw::PdPlus(l) => l.torque(model, desired, q, qd, period),
+            AnyLaw::VariableStructure(l) => l.torque(model, desired, q, qd, period),
+            AnyLaw::Cascade(l) => l.torque(model, desired, q, qd, period),
+            AnyLaw::ComputedTorque(l) => l.torque(model, desired, q, qd, period),
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            AnyLaw::PdPlus(l) => l.reset(),
+            AnyLaw::VariableStructure(l) => l.reset(),
+            AnyLaw::Cascade(l) => l.reset(),
+            AnyLaw::ComputedTorque(l) => l.reset(),
+        }
+    }
+}
+
+impl LawSpec {
+    fn compile<const N: usize>(&self) -> Result<AnyLaw<N>, zerog_controllers::ConfigError> {
+        let v = |x: &[f64]| SVector::<f64, N>::from_column_slice(x);
+        Ok(match self {
+            LawSpec::PdPlus { kp, kd } => AnyLaw::PdPlus(PdPlusLaw::new(PdGains {
+                kp: v(kp),
+                kd: v(kd),
+            })?),
+            LawSpec::VariableStructure {
+                kp,
+                kd,
+                upsilon,
+                boundary_layer,
+            } => AnyLaw::VariableStructure(VariableStructureLaw::new(
+                PdGains {
+                    kp: v(kp),
+                    kd: v(kd),
+                },
+                SwitchingGains {
+                    upsilon: v(upsilon),
+                    boundary_layer: v(boundary_layer),
+                },
+            )?),
+            LawSpec::Cascade {
+                position_kp,
+                position_kd,
+                velocity_kp,
+                velocity_kd,
+                derivative_filter_time,
+                velocity_feedforward,
+            } => AnyLaw::Cascade(CascadeLaw::new(&CascadeGains {
+                position_kp: v(position_kp),
+                position_kd: v(position_kd),
+                velocity_kp: v(velocity_kp),
+                velocity_kd: v(velocity_kd),
+                derivative_filter_time: *derivative_filter_time,
+                velocity_feedforward: *velocity_feedforward,
+            })?),
+            LawSpec::ComputedTorque { kp, kd } => {
+                AnyLaw::ComputedTorque(ComputedTorqueLaw::new(ComputedTorqueGains {
+                    kp: v(kp),
+                    kd: v(kd),
+                })?)
+            }
+        })
+    }
+}
+
+/// A controller of any supported joint count.
+trait AnyController: Send + Sync {
+    fn step(&mut self, period: f64, q: &[f64], qd: &[f64], out: &mut [f64]) -> Status;
+    fn reset(&mut self);
+    fn set_time(&mut self, t: f64) -> Result<(), zerog_controllers::ConfigError>;
+    fn time(&self) -> f64;
+    /// `[q_d, q̇_d, q̈_d]` of the last step, concatenated.
+    fn desired(&self) -> Vec<f64>;
+    fn last_torque(&self) -> Vec<f64>;
+}
+
+impl<const N: usize> AnyController for Controller<f64, N, AnyReference<N>, AnyLaw<N>> {
+    #[inline]
+    fn step(&mut self, period: f64, q: &[f64], qd: &[f64], out: &mut [f64]) -> Status {
+        let command = Controller::step(
+            self,
+            period,
+            &SVector::from_column_slice(q),
+            &SVector::from_column_slice(qd),
+        );
+        out.copy_from_slice(command.torque.as_slice());
+        command.status
+    }
+
+    fn reset(&mut self) {
+        Controller::reset(self)
+    }
+
+    fn set_time(&mut self, t: f64) -> Result<(), zerog_controllers::ConfigError> {
+        Controller::set_time(self, t)
+    }
+
+    fn time(&self) -> f64 {
+        Controller::time(self)
+    }
+
+    fn desired(&self) -> Vec<f64> {
+        let d = Controller::desired(self);
+        [d.q.as_slice(), d.qd.as_slice(), d.qdd.as_slice()].concat()
+    }
+
+    fn last_torque(&self) -> Vec<f64> {
+        Controller::last_torque(self).as_slice().to_vec()
+    }
+}
+
+fn fault_kind(f: &Fault) -> (&'static str, Option<usize>) {
+    match *f {
+        Fault::NonFinitePosition { joint } => ("NonFinitePosition", Some(joint)),
+        Fault::NonFiniteVelocity { joint } => ("NonFiniteVelocity", Some(joint)),
+        Fault::NonFinitePeriod => ("NonFinitePeriod", None),
+        Fault::NonPositivePeriod => ("NonPositivePeriod", None),
+        Fault::NonFiniteTorque { joint } => ("NonFiniteTorque", Some(joint)),
+    }
+}
+
+/// What one step did besides the torque.
+#[pyclass(module = "zerog", name = "Status", frozen)]
+pub struct PyStatus {
+    status: Status,
+    dof: usize,
+}
+
+#[pymethods]
+impl PyStatus {
+    /// Per joint: the torque was clipped to its limit.
+    #[getter]
+    fn saturated(&self) -> Vec<bool> {
+        (0..self.dof)
+            .map(|j| self.status.saturated.contains(j))
+            .collect()
+    }
+
+    /// Per joint: the torque change was clipped by the rate limit.
+    #[getter]
+    fn rate_limited(&self) -> Vec<bool> {
+        (0..self.dof)
+            .map(|j| self.status.rate_limited.contains(j))
+            .collect()
+    }
+
+    /// The latched fault as `{"kind", "joint", "message"}`, or None.
+    #[getter]
+    fn fault<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(f) = &self.status.fault else {
+            return Ok(None);
+        };
+        let (kind, joint) = fault_kind(f);
+        let d = PyDict::new(py);
+        d.set_item("kind", kind)?;
+        d.set_item("joint", joint)?;
+        d.set_item("message", f.to_string())?;
+        Ok(Some(d))
+    }
+
+    /// No fault and no clipping.
+    #[getter]
+    fn is_nominal(&self) -> bool {
+        self.status.is_nominal()
+    }
+
+    /// A fault is latched.
+    #[getter]
+    fn is_faulted(&self) -> bool {
+        self.status.is_faulted()
+    }
+
+    fn __repr__(&self) -> String {
+        match &self.status.fault {
+            Some(f) => format!("Status(fault={:?})", f.to_string()),
+            None if self.status.is_nominal() => "Status(nominal)".into(),
+            None => {
+                let joints = |m: zerog_controllers::JointMask| {
+                    (0..self.dof).filter(|&j| m.contains(j)).collect::<Vec<_>>()
+                };
+                format!(
+                    "Status(saturated joints {:?}, rate-limited joints {:?})",
+                    joints(self.status.saturated),
+                    joints(self.status.rate_limited)
+                )
+            }
+        }
+    }
+}
+
+/// A joint controller: estimated model, reference, control law and safety stage.
+#[pyclass(module = "zerog", name = "Controller", subclass)]
+pub struct PyController {
+    inner: Box<dyn AnyController>,
+    dof: usize,
+    mode: GravityMode,
+    servo_period: f64,
+    previous_time: Option<f64>,
+    status: Status,
+}
+
+/// Per-joint gains: a scalar for every joint or a (dof,) array.
+fn gains(obj: &Bound<'_, PyAny>, name: &'static str, dof: usize) -> PyResult<Vec<f64>> {
+    let a = input(obj, name)?;
+    match a.shape() {
+        [] => Ok(vec![a.values()[0]; dof]),
+        [n] if *n == dof => Ok(a.values().to_vec()),
+        s => Err(PyValueError::new_err(format!(
+            "{name}: expected a number or shape ({dof},), got {}",
+            shape_str(s)
+        ))),
+    }
+}
+
+/// What every controller constructor takes besides the law.
+struct Common<'a, 'py> {
+    model: &'a PyModel,
+    reference: &'a PyReference,
+    mode: &'a str,
+    torque_limit: Option<&'a Bound<'py, PyAny>>,
+    torque_rate_limit: Option<&'a Bound<'py, PyAny>>,
+    fault_torque: &'a str,
+    servo_period: f64,
+}
+
+impl Common<'_, '_> {
+    fn build(&self, law: LawSpec) -> PyResult<PyController> {
+        let dof = self.model.inner.dof();
+        if self.reference.spec.dof() != dof {
+            return Err(PyValueError::new_err(format!(
+                "reference: expected {dof} joints like the model, got {}",
+                self.reference.spec.dof()
+            )));
+        }
+        let mode = match self.mode {
+            "ground" => GravityMode::Ground,
+            "space" => GravityMode::Space,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "mode: expected 'ground' or 'space', got {other:?}"
+                )));
+            }
+        };
+        let fault_torque = match self.fault_torque {
+            "zero" => FaultTorque::Zero,
+            "hold_last" => FaultTorque::HoldLast,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "fault_torque: expected 'zero' or 'hold_last', got {other:?}"
+                )));
+            }
+        };
+        if !(self.servo_period.is_finite() && self.servo_period > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "servo_period: expected a finite period > 0 [s], got {}",
+                self.servo_period
+            )));
+        }
+        // Default torque limit: the URDF's effort limits (inf where unknown).
+        let torque_limit = match self.torque_limit {
+            Some(t) => gains(t, "torque_limit", dof)?,
+            None => self
+                .model
+                .info
+                .limits
+                .iter()
+                .map(|l| l.effort.unwrap_or(f64::INFINITY))
+                .collect(),
+        };
+        let torque_rate_limit = self
+            .torque_rate_limit
+            .map(|t| gains(t, "torque_rate_limit", dof))
+            .transpose()?;
+        let inner: Box<dyn AnyController> = with_dof!(dof, N => {
+            let model = self
+                .model
+                .inner
+                .as_any()
+                .downcast_ref::<Model<f64, N>>()
+                .expect("a model of N joints is a Model<f64, N>");
+            let v = |x: &[f64]| SVector::<f64, N>::from_column_slice(x);
+            let safety = SafetyConfig {
+                torque_limit: v(&torque_limit),
+                torque_rate_limit: torque_rate_limit.as_deref().map(v),
+                fault_torque,
+            };
+            let reference = self.reference.spec.compile::<N>().map_err(config_error)?;
+            let law = law.compile::<N>().map_err(config_error)?;
+            Box::new(Controller::new(model, mode, reference, law, &safety).map_err(config_error)?)
+        }, _ => return Err(ConfigError::new_err(format!("{dof} joints: expected 1 to {MAX_DOF}"))));
+        Ok(PyController {
+            inner,
+            dof,
+            mode,
+            servo_period: self.servo_period,
+            previous_time: None,
+            status: Status::default(),
+        })
+    }
+}
+
+impl PyController {
+    /// The period to pass for a step at time `t`, starting the clock on the first step.
+    fn period_to(&mut self, t: f64) -> f64 {
+        let period = match self.previous_time {
+            Some(previous) => t - previous,
+            None => {
+                // A non-finite start time is left to the step, which reports it as a fault.
+                if t.is_finite() {
+                    let _ = self.inner.set_time(t);
+                    self.servo_period
+                } else {
+                    t
+                }
+            }
+        };
+        self.previous_time = Some(t);
+        period
+    }
+
+    fn step_checked(
+        &mut self,
+        period: f64,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
+        out: &mut [f64],
+    ) -> PyResult<()> {
+        let dof = self.dof;
+        let (q, qd) = (input(q, "q")?, input(qd, "qd")?);
+        for x in [&q, &qd] {
+            if x.shape() != [dof] {
+                return Err(PyValueError::new_err(format!(
+                    "{}: expected shape ({dof},), got {}",
+                    x.name,
+                    shape_str(x.shape())
+                )));
+            }
+        }
+        // NaN and inf are not refused here: the step reports them as a fault, as on the arm.
+        let mut copies = [[0.0; MAX_DOF]; 2];
+        copies[0][..dof].copy_from_slice(q.values());
+        copies[1][..dof].copy_from_slice(qd.values());
+        self.status = self
+            .inner
+            .step(period, &copies[0][..dof], &copies[1][..dof], out);
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl PyController {
+    /// One servo step at time `t` [s] with measured `q`, `qd`: the torque, shape (dof,).
+    /// Never raises for NaN or a time that goes back: that is a fault in `status`.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| {
+            let mut tau = [0.0; MAX_DOF];
+            let period = self.period_to(t);
+            self.step_checked(period, q, qd, &mut tau[..self.dof])?;
+            Ok(PyArray1::from_slice(py, &tau[..self.dof]))
+        })
+    }
+
+    /// `step`, writing the torque into `out` (float64, shape (dof,)) and returning it.
+    fn step_into<'py>(
+        &mut self,
+        t: f64,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        out: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let target = output(out, &[self.dof])?;
+            let mut tau = [0.0; MAX_DOF];
+            let period = self.period_to(t);
+            self.step_checked(period, q, qd, &mut tau[..self.dof])?;
+            // SAFETY: float64, C-contiguous, checked by `output`; q and qd were copied.
+            unsafe { crate::arrays::values_mut(&target) }.copy_from_slice(&tau[..self.dof]);
+            Ok(target.into_any())
+        })
+    }
+
+    /// One servo step given the measured `period` [s] since the previous one (the firmware's
+    /// form of `step`).
+    fn step_period<'py>(
+        &mut self,
+        py: Python<'py>,
+        period: f64,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| {
+            let mut tau = [0.0; MAX_DOF];
+            self.previous_time = Some(self.inner.time() + period);
+            self.step_checked(period, q, qd, &mut tau[..self.dof])?;
+            Ok(PyArray1::from_slice(py, &tau[..self.dof]))
+        })
+    }
+
+    /// Clears a latched fault and the law's filters; the next `step` restarts the clock at
+    /// its `t`.
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.previous_time = None;
+        self.status = Status::default();
+    }
+
+    /// The status of the last step.
+    #[getter]
+    fn status(&self) -> PyStatus {
+        PyStatus {
+            status: self.status,
+            dof: self.dof,
+        }
+    }
+
+    /// The reference time of the last step [s].
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    /// `(q_d, q̇_d, q̈_d)` sampled by the last step.
+    #[getter]
+    fn desired<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let d = self.inner.desired();
+        let n = self.dof;
+        PyTuple::new(
+            py,
+            [0, 1, 2].map(|k| PyArray1::from_slice(py, &d[k * n..(k + 1) * n])),
+        )
+    }
+
+    /// The last torque commanded.
+    #[getter]
+    fn last_torque<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.last_torque())
+    }
+
+    /// The number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// `"ground"` (gravity compensated) or `"space"` (gravity term removed).
+    #[getter]
+    fn mode(&self) -> &'static str {
+        match self.mode {
+            GravityMode::Ground => "ground",
+            GravityMode::Space => "space",
+        }
+    }
+}
+
+/// PD+: `τ = τ_model(q_d, q̇_d, q̈_d) + K_P e + K_D ė` (eq. 20–22 with Υ = 0).
+#[pyclass(module = "zerog", name = "PdPlus", extends = PyController)]
+pub struct PyPdPlus;
+
+#[pymethods]
+impl PyPdPlus {
+    #[new]
+    #[pyo3(signature = (model, reference, kp, kd, *, mode="ground", torque_limit=None, torque_rate_limit=None, fault_torque="zero", servo_period=1e-3))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: PyRef<'_, PyModel>,
+        reference: PyRef<'_, PyReference>,
+        kp: &Bound<'_, PyAny>,
+        kd: &Bound<'_, PyAny>,
+        mode: &str,
+        torque_limit: Option<&Bound<'_, PyAny>>,
+        torque_rate_limit: Option<&Bound<'_, PyAny>>,
+        fault_torque: &str,
+        servo_period: f64,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        guard(|| {
+            let dof = model.inner.dof();
+            let law = LawSpec::PdPlus {
+                kp: gains(kp, "kp", dof)?,
+                kd: gains(kd, "kd", dof)?,
+            };
+            let common = Common {
+                model: &model,
+                reference: &reference,
+                mode,
+                torque_limit,
+                torque_rate_limit,
+                fault_torque,
+                servo_period,
+            };
+            Ok(PyClassInitializer::from(common.build(law)?).add_subclass(Self))
+        })
+    }
+}
+
+/// Variable structure: PD+ plus `Υ sign(ė)` (eq. 22, `sign(0) = 0`), or `Υ sat(ė/φ)` with a
+/// boundary layer `φ` (per joint, rad/s; 0 is the pure sign).
+#[pyclass(module = "zerog", name = "VariableStructure", extends = PyController)]
+pub struct PyVariableStructure;
+
+#[pymethods]
+impl PyVariableStructure {
+    #[new]
+    #[pyo3(signature = (model, reference, kp, kd, upsilon, boundary_layer=None, *, mode="ground", torque_limit=None, torque_rate_limit=None, fault_torque="zero", servo_period=1e-3))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: PyRef<'_, PyModel>,
+        reference: PyRef<'_, PyReference>,
+        kp: &Bound<'_, PyAny>,
+        kd: &Bound<'_, PyAny>,
+        upsilon: &Bound<'_, PyAny>,
+        boundary_layer: Option<&Bound<'_, PyAny>>,
+        mode: &str,
+        torque_limit: Option<&Bound<'_, PyAny>>,
+        torque_rate_limit: Option<&Bound<'_, PyAny>>,
+        fault_torque: &str,
+        servo_period: f64,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        guard(|| {
+            let dof = model.inner.dof();
+            let law = LawSpec::VariableStructure {
+                kp: gains(kp, "kp", dof)?,
+                kd: gains(kd, "kd", dof)?,
+                upsilon: gains(upsilon, "upsilon", dof)?,
+                boundary_layer: match boundary_layer {
+                    Some(b) => gains(b, "boundary_layer", dof)?,
+                    None => vec![0.0; dof],
+                },
+            };
+            let common = Common {
+                model: &model,
+                reference: &reference,
+                mode,
+                torque_limit,
+                torque_rate_limit,
+                fault_torque,
+                servo_period,
+            };
+            Ok(PyClassInitializer::from(common.build(law)?).add_subclass(Self))
+        })
+    }
+}
+
+/// Cascaded PD+ (eq. 36): an outer position PD making a velocity reference (plus `q̇_d` when
+/// `velocity_feedforward="desired"`, the default; `"off"` is eq. 36 as printed), an inner
+/// velocity PD with a filtered derivative, plus the model feedforward.
+#[pyclass(module = "zerog", name = "CascadedPdPlus", extends = PyController)]
+pub struct PyCascadedPdPlus;
+
+#[pymethods]
+impl PyCascadedPdPlus {
+    #[new]
+    #[pyo3(signature = (model, reference, position_kp, position_kd, velocity_kp, velocity_kd, derivative_filter_time=0.0, velocity_feedforward="desired", *, mode="ground", torque_limit=None, torque_rate_limit=None, fault_torque="zero", servo_period=1e-3))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: PyRef<'_, PyModel>,
+        reference: PyRef<'_, PyReference>,
+        position_kp: &Bound<'_, PyAny>,
+        position_kd: &Bound<'_, PyAny>,
+        velocity_kp: &Bound<'_, PyAny>,
+        velocity_kd: &Bound<'_, PyAny>,
+        derivative_filter_time: f64,
+        velocity_feedforward: &str,
+        mode: &str,
+        torque_limit: Option<&Bound<'_, PyAny>>,
+        torque_rate_limit: Option<&Bound<'_, PyAny>>,
+        fault_torque: &str,
+        servo_period: f64,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        guard(|| {
+            let dof = model.inner.dof();
+            let velocity_feedforward = match velocity_feedforward {
+                "desired" => VelocityFeedforward::Desired,
+                "off" => VelocityFeedforward::Off,
+                other => {
+                    return Err(PyValueError::new_err(format!(
+                        "velocity_feedforward: expected 'desired' or 'off', got {other:?}"
+                    )));
+                }
+            };
+            let law = LawSpec::Cascade {
+                position_kp: gains(position_kp, "position_kp", dof)?,
+                position_kd: gains(position_kd, "position_kd", dof)?,
+                velocity_kp: gains(velocity_kp, "velocity_kp", dof)?,
+                velocity_kd: gains(velocity_kd, "velocity_kd", dof)?,
+                derivative_filter_time,
+                velocity_feedforward,
+            };
+            let common = Common {
+                model: &model,
+                reference: &reference,
+                mode,
+                torque_limit,
+                torque_rate_limit,
+                fault_torque,
+                servo_period,
+            };
+            Ok(PyClassInitializer::from(common.build(law)?).add_subclass(Self))
+        })
+    }
+}
+
+/// Computed torque: `M̂(q)(q̈_d + K_D ė + K_P e) + Ĉ q̇ + Ĝ + friction` (gains in 1/s², 1/s).
+#[pyclass(module = "zerog", name = "ComputedTorque", extends = PyController)]
+pub struct PyComputedTorque;
+
+#[pymethods]
+impl PyComputedTorque {
+    #[new]
+    #[pyo3(signature = (model, reference, kp, kd, *, mode="ground", torque_limit=None, torque_rate_limit=None, fault_torque="zero", servo_period=1e-3))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: PyRef<'_, PyModel>,
+        reference: PyRef<'_, PyReference>,
+        kp: &Bound<'_, PyAny>,
+        kd: &Bound<'_, PyAny>,
+        mode: &str,
+        torque_limit: Option<&Bound<'_, PyAny>>,
+        torque_rate_limit: Option<&Bound<'_, PyAny>>,
+        fault_torque: &str,
+        servo_period: f64,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        guard(|| {
+            let dof = model.inner.dof();
+            let law = LawSpec::ComputedTorque {
+                kp: gains(kp, "kp", dof)?,
+                kd: gains(kd, "kd", dof)?,
+            };
+            let common = Common {
+                model: &model,
+                reference: &reference,
+                mode,
+                torque_limit,
+                torque_rate_limit,
+                fault_torque,
+                servo_period,
+            };
+            Ok(PyClassInitializer::from(common.build(law)?).add_subclass(Self))
+        })
+    }
+}

@@ -1,0 +1,107 @@
+//! Python exceptions for zerog's typed errors, and the last line of defence that keeps a Rust
+//! panic from reaching the interpreter.
+//!
+//! Every zerog exception derives from `ValueError` (bad input) except `InternalError`
+//! (`RuntimeError`, a bug in zerog), so `except ValueError` catches every mistake a user can
+//! make and nothing else.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::{PyErr, create_exception};
+use zerog_dynamics::{DynamicsError as RustDynamicsError, LoadError, ModelError as RustModelError};
+use zerog_record::RecordError as RustRecordError;
+
+create_exception!(
+    zerog,
+    UrdfError,
+    PyValueError,
+    "A URDF zerog cannot turn into a serial-arm model."
+);
+create_exception!(
+    zerog,
+    ModelError,
+    PyValueError,
+    "Values a model cannot take (negative mass, non-finite gravity, ...)."
+);
+create_exception!(
+    zerog,
+    DynamicsError,
+    PyValueError,
+    "Forward dynamics has no answer at this state (mass matrix not positive definite)."
+);
+create_exception!(
+    zerog,
+    RecordError,
+    PyValueError,
+    "An experiment record that cannot be read or written."
+);
+create_exception!(
+    zerog,
+    ConfigError,
+    PyValueError,
+    "A controller or reference configuration that is not valid."
+);
+create_exception!(
+    zerog,
+    InternalError,
+    PyRuntimeError,
+    "A bug in zerog (a Rust panic caught at the Python boundary): please report it."
+);
+
+/// Runs `f`, turning a panic into `InternalError` instead of letting it unwind into Python.
+/// Every function the module exports runs inside this.
+pub(crate) fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(result) => result,
+        Err(payload) => {
+            let message = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(InternalError::new_err(format!(
+                "internal error in zerog (please report it): {message}"
+            )))
+        }
+    }
+}
+
+pub(crate) fn load_error(e: LoadError) -> PyErr {
+    match &e {
+        LoadError::Io { .. } => PyOSError::new_err(e.to_string()),
+        _ => UrdfError::new_err(e.to_string()),
+    }
+}
+
+pub(crate) fn model_error(what: &str, e: RustModelError) -> PyErr {
+    ModelError::new_err(format!("{what}: {e}"))
+}
+
+pub(crate) fn dynamics_error(algorithm: &str, state: Option<usize>, e: RustDynamicsError) -> PyErr {
+    match state {
+        Some(s) => DynamicsError::new_err(format!("{algorithm}, state {s}: {e}")),
+        None => DynamicsError::new_err(format!("{algorithm}: {e}")),
+    }
+}
+
+pub(crate) fn record_error(e: RustRecordError) -> PyErr {
+    match &e {
+        RustRecordError::FileNotFound { .. } => PyFileNotFoundError::new_err(e.to_string()),
+        RustRecordError::Io { .. } => PyOSError::new_err(e.to_string()),
+        _ => RecordError::new_err(e.to_string()),
+    }
+}
+
+/// Registers the exception types on the module.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("UrdfError", py.get_type::<UrdfError>())?;
+    m.add("ModelError", py.get_type::<ModelError>())?;
+    m.add("DynamicsError", py.get_type::<DynamicsError>())?;
+    m.add("RecordError", py.get_type::<RecordError>())?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("InternalError", py.get_type::<InternalError>())?;
+    Ok(())
+}

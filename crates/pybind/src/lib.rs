@@ -1,0 +1,45 @@
+//! `zerog._native`, the compiled core of the `zerog` Python package: the dynamics model over
+//! numpy arrays, experiment records and the controllers. The pure-Python package `zerog`
+//! re-exports it with type stubs (`python/zerog`).
+//!
+//! Conventions at the boundary: arrays in are float64 (others converted, non-numbers refused),
+//! of shape `(dof,)` for one state or `(T, dof)` for a batch; errors are Python exceptions
+//! that name the argument and the expected shape; no Rust panic reaches Python.
+
+mod algorithms;
+mod arrays;
+mod controllers;
+mod dispatch;
+mod errors;
+mod model;
+mod records;
+mod references;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_DOF", dispatch::MAX_DOF)?;
+    m.add("PARAMETER_NAMES", zerog_dynamics::PARAMETER_NAMES.to_vec())?;
+    errors::register(m)?;
+    m.add_class::<model::PyModel>()?;
+    m.add_class::<records::PyRecordWriter>()?;
+    m.add_class::<references::PyReference>()?;
+    m.add_class::<references::PyFourierTrajectory>()?;
+    m.add_class::<references::PyQuinticMove>()?;
+    m.add_class::<references::PyHold>()?;
+    m.add("MAX_HARMONICS", references::MAX_HARMONICS)?;
+    m.add_class::<controllers::PyStatus>()?;
+    m.add_class::<controllers::PyController>()?;
+    m.add_class::<controllers::PyPdPlus>()?;
+    m.add_class::<controllers::PyVariableStructure>()?;
+    m.add_class::<controllers::PyCascadedPdPlus>()?;
+    m.add_class::<controllers::PyComputedTorque>()?;
+    m.add_function(wrap_pyfunction!(records::read_record, m)?)?;
+    m.add_function(wrap_pyfunction!(records::write_record, m)?)?;
+    m.add_function(wrap_pyfunction!(records::read_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(records::write_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(records::urdf_sha256, m)?)?;
+    Ok(())
+}

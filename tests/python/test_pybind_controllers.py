@@ -1,0 +1,174 @@
+"""The controllers and references from Python: each law's torque against its formula written
+with the Model's own algorithms, ground and space mode, saturation, faults (latched, never an
+exception), reset, and configuration errors. Tolerances: 1e-12 relative, the round-off of
+the same float64 operations done in another order (numpy's sums against Rust's)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import zerog
+
+MODEL = zerog.Model.default_robot()
+N = MODEL.dof
+RNG = np.random.default_rng(11)
+A = RNG.uniform(-0.3, 0.3, (N, 5))
+B = RNG.uniform(-0.3, 0.3, (N, 5))
+Q0 = np.array([0.1, -1.2, 1.0, 0.2, 0.5, -0.3])
+FOURIER = zerog.FourierTrajectory(0.5, Q0, A, B)
+KP = np.linspace(1e4, 2e3, N)
+KD = np.linspace(800.0, 100.0, N)
+#: No saturation where a test checks a law's formula (the default limit is the URDF's effort).
+FREE = {"torque_limit": math.inf}
+
+
+def close(a, b):
+    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
+
+
+def test_fourier_reference_derivatives_match_finite_differences():
+    t = np.linspace(0.0, 12.0, 241)
+    q, qd, qdd = FOURIER.sample(t)
+    assert q.shape == (241, N)
+    h = 1e-5
+    qp, qdp, _ = FOURIER.sample(t + h)
+    qm, qdm, _ = FOURIER.sample(t - h)
+    np.testing.assert_allclose((qp - qm) / (2 * h), qd, atol=1e-8)
+    np.testing.assert_allclose((qdp - qdm) / (2 * h), qdd, atol=1e-8)
+    # Eq. (15)-(17): starting_at puts q(0) at the start, q̇(0) = Σ a, q̈(0) = w_f Σ l b.
+    start = zerog.FourierTrajectory.starting_at(0.5, Q0, A, B)
+    q0, qd0, qdd0 = start.sample(0.0)
+    close(q0, Q0)
+    close(qd0, A.sum(axis=1))
+    close(qdd0, 0.5 * (B * np.arange(1, 6)).sum(axis=1))
+
+
+def test_quintic_and_hold():
+    goal = Q0 + 0.5
+    move = zerog.QuinticMove(Q0, goal, 1.0, 2.0)
+    q, qd, qdd = move.sample(np.array([0.0, 1.0, 2.0, 3.0, 4.0]))
+    close(q[[0, 1]], np.tile(Q0, (2, 1)))
+    close(q[[3, 4]], np.tile(goal, (2, 1)))
+    close(q[2], (Q0 + goal) / 2)
+    assert np.abs(qd[[1, 3]]).max() < 1e-12 and np.abs(qdd[[1, 3]]).max() < 1e-9
+    q, qd, qdd = zerog.Hold(Q0).sample(5.0)
+    close(q, Q0)
+    assert not qd.any() and not qdd.any()
+    assert "QuinticMove(dof=6" in repr(move)
+
+
+def test_pd_plus_is_model_feedforward_plus_pd():
+    c = zerog.PdPlus(MODEL, FOURIER, KP, KD, **FREE)
+    q = Q0 + RNG.uniform(-0.01, 0.01, N)
+    qd = RNG.uniform(-0.1, 0.1, N)
+    for t in (0.0, 0.001, 0.002):
+        tau = c.step(t, q, qd)
+        qdes, qddes, qdddes = FOURIER.sample(t)
+        want = MODEL.inverse_dynamics(qdes, qddes, qdddes) + KP * (qdes - q) + KD * (qddes - qd)
+        close(tau, want)
+        assert c.status.is_nominal and c.time == pytest.approx(t, abs=1e-15)
+        close(c.desired[0], qdes)
+
+
+def test_space_mode_drops_the_gravity_term():
+    hold = zerog.Hold(Q0)
+    ground = zerog.PdPlus(MODEL, hold, KP, KD, **FREE)
+    space = zerog.PdPlus(MODEL, hold, KP, KD, mode="space", **FREE)
+    z = np.zeros(N)
+    close(ground.step(0.0, Q0, z), MODEL.gravity_torque(Q0))
+    np.testing.assert_array_equal(space.step(0.0, Q0, z), z)
+    assert space.mode == "space"
+
+
+def test_variable_structure_adds_the_switching_term_with_sign_zero():
+    ups = np.full(N, 50.0)
+    hold = zerog.Hold(Q0)
+    vs = zerog.VariableStructure(MODEL, hold, KP, KD, ups, **FREE)
+    pd = zerog.PdPlus(MODEL, hold, KP, KD, **FREE)
+    qd = np.array([0.1, -0.1, 0.0, 0.2, -0.2, 0.0])
+    pd_torque = pd.step(0.0, Q0, qd)
+    close(vs.step(0.0, Q0, qd) - pd_torque, ups * np.sign(-qd))  # ė = −q̇, sign(0) = 0
+    layer = zerog.VariableStructure(MODEL, hold, KP, KD, ups, boundary_layer=0.4, **FREE)
+    close(layer.step(0.0, Q0, qd) - pd_torque, ups * np.clip(-qd / 0.4, -1, 1))
+
+
+def test_computed_torque_with_the_exact_model():
+    c = zerog.ComputedTorque(MODEL, FOURIER, 900.0, 60.0, **FREE)
+    q = Q0 + 0.01
+    qd = np.full(N, 0.05)
+    tau = c.step(0.0, q, qd)
+    qdes, qddes, qdddes = FOURIER.sample(0.0)
+    a = qdddes + 60.0 * (qddes - qd) + 900.0 * (qdes - q)
+    close(tau, MODEL.rnea(q, qd, a) + MODEL.friction_torque(qddes))
+
+
+def test_cascade_runs_and_its_first_derivative_is_zero():
+    c = zerog.CascadedPdPlus(MODEL, zerog.Hold(Q0), 15.0, 0.0, KD, 0.1 * KD, derivative_filter_time=2e-3, **FREE)
+    z = np.zeros(N)
+    # At the reference and at rest, the first step is the feedforward alone.
+    close(c.step(0.0, Q0, z), MODEL.gravity_torque(Q0))
+    assert c.step(0.001, Q0 - 0.01, z).shape == (N,)
+
+
+def test_saturation_faults_and_reset():
+    c = zerog.PdPlus(MODEL, zerog.Hold(Q0), KP, KD, torque_limit=100.0)
+    tau = c.step(0.0, Q0 + 0.5, np.zeros(N))
+    assert np.abs(tau).max() <= 100.0 and any(c.status.saturated)
+    assert "saturated" in repr(c.status)
+    bad = Q0.copy()
+    bad[2] = math.nan
+    tau = c.step(0.001, bad, np.zeros(N))
+    np.testing.assert_array_equal(tau, np.zeros(N))
+    assert c.status.fault == {"kind": "NonFinitePosition", "joint": 2, "message": "measured position of joint 2 is not finite"}
+    c.step(0.002, Q0, np.zeros(N))
+    assert c.status.is_faulted, "faults latch"
+    c.reset()
+    c.step(5.0, Q0, np.zeros(N))
+    assert not c.status.is_faulted and c.time == 5.0
+
+
+def test_a_time_that_does_not_increase_is_a_fault():
+    c = zerog.PdPlus(MODEL, FOURIER, KP, KD, **FREE)
+    c.step(1.0, Q0, np.zeros(N))
+    c.step(1.0, Q0, np.zeros(N))
+    assert c.status.fault["kind"] == "NonPositivePeriod"
+
+
+def test_step_into_and_step_period():
+    c = zerog.PdPlus(MODEL, FOURIER, KP, KD, **FREE)
+    d = zerog.PdPlus(MODEL, FOURIER, KP, KD, **FREE)
+    out = np.empty(N)
+    z = np.zeros(N)
+    assert c.step_into(0.0, Q0, z, out) is out
+    np.testing.assert_array_equal(out, d.step_period(1e-3, Q0, z))
+    c.step_into(0.004, Q0, z, out)
+    np.testing.assert_array_equal(out, d.step_period(0.004, Q0, z))
+    with pytest.raises(TypeError, match="out: expected a float64"):
+        c.step_into(0.005, Q0, z, np.empty(N, np.float32))
+
+
+@pytest.mark.parametrize(
+    "make, error, message",
+    [
+        (lambda: zerog.PdPlus(MODEL, FOURIER, KP[:3], KD), ValueError, r"kp: expected a number or shape \(6,\)"),
+        (lambda: zerog.PdPlus(MODEL, FOURIER, -KP, KD), zerog.ConfigError, "must be >= 0"),
+        (lambda: zerog.PdPlus(MODEL, FOURIER, KP, KD, mode="orbit"), ValueError, "mode: expected 'ground' or 'space'"),
+        (lambda: zerog.PdPlus(MODEL, zerog.Hold([0.0, 0.0]), KP, KD), ValueError, "reference: expected 6 joints"),
+        (lambda: zerog.PdPlus(MODEL, FOURIER, KP, KD, torque_limit=0.0), zerog.ConfigError, "torque limit"),
+        (lambda: zerog.FourierTrajectory(-1.0, Q0, A, B), zerog.ConfigError, "fundamental"),
+        (lambda: zerog.FourierTrajectory(1.0, Q0, A[:, :2], B), ValueError, "b: expected as many harmonics as a"),
+        (lambda: zerog.FourierTrajectory(1.0, Q0, np.zeros((N, 11)), np.zeros((N, 11))), ValueError, "harmonics"),
+        (lambda: zerog.QuinticMove(Q0, Q0, 0.0, 0.0), zerog.ConfigError, "duration"),
+        (lambda: zerog.Hold([math.nan] * 3), zerog.ConfigError, "must be finite"),
+    ],
+)
+def test_configuration_errors(make, error, message):
+    with pytest.raises(error, match=message):
+        make()
+
+
+def test_wrong_measurement_shapes_raise():
+    c = zerog.PdPlus(MODEL, FOURIER, KP, KD, **FREE)
+    with pytest.raises(ValueError, match=r"qd: expected shape \(6,\), got \(5,\)"):
+        c.step(0.0, Q0, np.zeros(5))
