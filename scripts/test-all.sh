@@ -38,6 +38,9 @@ cargo test --workspace
 step "no std, no alloc on the servo path"
 scripts/no-std-check.sh
 
+step "C ABI and firmware: host C test, header freshness, Cortex-M build, QEMU run, figures"
+scripts/firmware-check.sh
+
 step "Pinocchio fixtures are what the generator makes"
 "$python" tools/oracle/make_pinocchio_fixtures.py >/dev/null
 git diff --exit-code --stat -- crates/dynamics/tests/fixtures \

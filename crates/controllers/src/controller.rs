@@ -62,6 +62,9 @@ where
 {
     /// A controller on the estimated `model` in `mode`, tracking `reference` from time 0 with
     /// `law` (built, and so validated, by its own constructor) behind the limits of `safety`.
+    // Inlined so the model copy and workspace are built in the caller's frame, not in a
+    // temporary that is then moved: on a Cortex-M that halves the stack at initialisation.
+    #[inline(always)]
     pub fn new(
         model: &Model<T, N>,
         mode: GravityMode,

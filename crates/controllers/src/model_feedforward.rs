@@ -31,6 +31,7 @@ impl<T: Real, const N: usize> ModelFeedforward<T, N> {
     /// Copies the estimated `model`; in [`GravityMode::Space`] its gravity is set to zero. The
     /// model's size is the controller's `N` by type, and [`Model`] already guarantees finite,
     /// non-negative masses, armatures and friction.
+    #[inline(always)]
     pub fn new(model: &Model<T, N>, mode: GravityMode) -> Self {
         let model = match mode {
             GravityMode::Ground => model.clone(),
