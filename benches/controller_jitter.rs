@@ -3,7 +3,7 @@
 //! p99.9 and max, next to the timer's own floor (back-to-back `Instant::now()` differences),
 //! which every sample includes once.
 //!
-//! Run: `cargo bench --bench controller_jitter` (BENCHMARKS-controllers.md has the results).
+//! Run: `cargo bench --bench controller_jitter` (BENCHMARKS.md has the results).
 
 use std::hint::black_box;
 use std::time::Instant;

@@ -2,7 +2,7 @@
 //! step (input checks, clock, Fourier reference, RNEA feedforward or computed torque, law,
 //! saturation and rate limit) over 64 random measured states.
 //!
-//! Run: `cargo bench --bench controllers` (BENCHMARKS-controllers.md has results and machine).
+//! Run: `cargo bench --bench controllers` (BENCHMARKS.md has results and machine).
 
 use std::hint::black_box;
 

@@ -135,9 +135,9 @@ fi
 if [ "$booting" -lt 8192 ]; then
   echo "RAM at init: $booting < 8192 bytes: met"
 else
-  # Known and reported (BENCHMARKS-firmware.md): the controllers' constructors build the
+  # Known and reported (BENCHMARKS.md): the controllers' constructors build the
   # controller on the stack; not a regression of this check, so it does not fail it.
-  echo "RAM at init: $booting >= 8192 bytes: not met (known: the controllers' constructors need ~5 KiB of stack; BENCHMARKS-firmware.md)"
+  echo "RAM at init: $booting >= 8192 bytes: not met (known: the controllers' constructors need ~5 KiB of stack; BENCHMARKS.md)"
 fi
 [ "$fail" -eq 0 ] || exit 1
 echo "firmware check: all parts passed"
