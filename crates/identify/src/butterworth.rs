@@ -1,0 +1,247 @@
+//! Zero-phase Butterworth low-pass filtering (forward and backward, as `filtfilt`), designed by
+//! the bilinear transform with a prewarped cutoff and kept as second-order sections: low
+//! cutoffs at kHz sample rates (20 Hz at 5 kHz) would lose the poles to rounding in a single
+//! high-order polynomial.
+
+use crate::error::{IdentifyError, require};
+
+/// One biquad `H(z) = (b0 + b1 z⁻¹ + b2 z⁻²) / (1 + a1 z⁻¹ + a2 z⁻²)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Section {
+    b: [f64; 3],
+    a: [f64; 2],
+}
+
+impl Section {
+    /// The state of the transposed direct form II after a constant input `u` has run forever
+    /// (each section has unit gain at DC, so its output is `u` too).
+    fn steady_state(&self, u: f64) -> [f64; 2] {
+        let s2 = (self.b[2] - self.a[1]) * u;
+        [(self.b[1] - self.a[0]) * u + s2, s2]
+    }
+
+    fn run(&self, x: &mut [f64], mut s: [f64; 2]) {
+        let [b0, b1, b2] = self.b;
+        let [a1, a2] = self.a;
+        for v in x.iter_mut() {
+            let y = b0 * *v + s[0];
+            s[0] = b1 * *v - a1 * y + s[1];
+            s[1] = b2 * *v - a2 * y;
+            *v = y;
+        }
+    }
+}
+
+/// A digital Butterworth low-pass filter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ButterworthLowPass {
+    sections: Vec<Section>,
+    order: usize,
+    cutoff_hz: f64,
+    sample_rate_hz: f64,
+}
+
+impl ButterworthLowPass {
+    /// A low-pass of `order` (1 to 20) with its −3 dB point at `cutoff_hz` (0 < cutoff <
+    /// sample rate / 2) for signals sampled at `sample_rate_hz`.
+    pub fn new(order: usize, cutoff_hz: f64, sample_rate_hz: f64) -> Result<Self, IdentifyError> {
+        require(
+            (1..=20).contains(&order),
+            "Butterworth order",
+            order,
+            "1 to 20",
+        )?;
+        require(
+            sample_rate_hz.is_finite() && sample_rate_hz > 0.0,
+            "sample rate [Hz]",
+            sample_rate_hz,
+            "a positive number",
+        )?;
+        require(
+            cutoff_hz.is_finite() && cutoff_hz > 0.0 && cutoff_hz < 0.5 * sample_rate_hz,
+            "Butterworth cutoff [Hz]",
+            cutoff_hz,
+            &format!(
+                "between 0 and the Nyquist frequency {} Hz",
+                0.5 * sample_rate_hz
+            ),
+        )?;
+        let fs2 = 2.0 * sample_rate_hz;
+        // Prewarping puts the digital −3 dB point exactly at the cutoff.
+        let omega = fs2 * (std::f64::consts::PI * cutoff_hz / sample_rate_hz).tan();
+        let mut sections = Vec::new();
+        for k in 0..order / 2 {
+            // Analog prototype pole in the upper half of the left half-plane.
+            let angle = std::f64::consts::PI * (2 * k + order + 1) as f64 / (2 * order) as f64;
+            let (re, im) = (omega * angle.cos(), omega * angle.sin());
+            // Bilinear transform z = (2fs + s) / (2fs − s).
+            let den = (fs2 - re).powi(2) + im * im;
+            let zr = (fs2 * fs2 - re * re - im * im) / den;
+            let zi = (2.0 * fs2 * im) / den;
+            let a1 = -2.0 * zr;
+            let a2 = zr * zr + zi * zi;
+            let gain = (1.0 + a1 + a2) / 4.0;
+            sections.push(Section {
+                b: [gain, 2.0 * gain, gain],
+                a: [a1, a2],
+            });
+        }
+        if order % 2 == 1 {
+            let z = (fs2 - omega) / (fs2 + omega);
+            let gain = (1.0 - z) / 2.0;
+            sections.push(Section {
+                b: [gain, gain, 0.0],
+                a: [-z, 0.0],
+            });
+        }
+        Ok(Self {
+            sections,
+            order,
+            cutoff_hz,
+            sample_rate_hz,
+        })
+    }
+
+    /// The filter order.
+    pub fn order(&self) -> usize {
+        self.order
+    }
+
+    /// The −3 dB frequency (Hz).
+    pub fn cutoff_hz(&self) -> f64 {
+        self.cutoff_hz
+    }
+
+    /// The sample rate it was designed for (Hz).
+    pub fn sample_rate_hz(&self) -> f64 {
+        self.sample_rate_hz
+    }
+
+    /// The gain `|H(e^{iω})|` of one pass at `frequency_hz`.
+    pub fn gain(&self, frequency_hz: f64) -> f64 {
+        let w = 2.0 * std::f64::consts::PI * frequency_hz / self.sample_rate_hz;
+        let (c1, s1, c2, s2) = (w.cos(), w.sin(), (2.0 * w).cos(), (2.0 * w).sin());
+        self.sections.iter().fold(1.0, |g, s| {
+            let num = (s.b[0] + s.b[1] * c1 + s.b[2] * c2).hypot(s.b[1] * s1 + s.b[2] * s2);
+            let den = (1.0 + s.a[0] * c1 + s.a[1] * c2).hypot(s.a[0] * s1 + s.a[1] * s2);
+            g * num / den
+        })
+    }
+
+    /// How many samples of odd extension each end gets before the two passes: three periods
+    /// of the cutoff, so the transient of the start-up has died out where the data begin.
+    pub fn padding(&self, len: usize) -> usize {
+        let periods = (3.0 * self.sample_rate_hz / self.cutoff_hz).ceil() as usize;
+        periods.max(3 * (2 * self.sections.len() + 1)).min(len - 1)
+    }
+
+    /// Filters forward then backward (zero phase, gain squared), with an odd extension at each
+    /// end and each pass started in the steady state of its first sample, so constants pass
+    /// unchanged and ramps nearly so (the start-up transient of a ramp has decayed through the
+    /// padding). Linear in `x`: filtering `τ` and every column of `W` with it keeps
+    /// `τ = W p` exact. Signals shorter than 2 samples are returned as they are.
+    pub fn filtfilt(&self, x: &[f64]) -> Vec<f64> {
+        let n = x.len();
+        if n < 2 {
+            return x.to_vec();
+        }
+        let pad = self.padding(n);
+        let mut ext = Vec::with_capacity(n + 2 * pad);
+        ext.extend((1..=pad).rev().map(|k| 2.0 * x[0] - x[k]));
+        ext.extend_from_slice(x);
+        ext.extend((1..=pad).map(|k| 2.0 * x[n - 1] - x[n - 1 - k]));
+        self.run_pass(&mut ext);
+        ext.reverse();
+        self.run_pass(&mut ext);
+        ext.reverse();
+        ext.drain(..pad);
+        ext.truncate(n);
+        ext
+    }
+
+    fn run_pass(&self, x: &mut [f64]) {
+        let start = x[0];
+        for s in &self.sections {
+            s.run(x, s.steady_state(start));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gain_is_one_at_dc_and_half_power_at_cutoff() {
+        for order in [1, 2, 4, 5, 8] {
+            let f = ButterworthLowPass::new(order, 20.0, 5000.0).unwrap();
+            assert!((f.gain(0.0) - 1.0).abs() < 1e-12, "order {order}");
+            assert!(
+                (f.gain(20.0) - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-9,
+                "order {order}: {}",
+                f.gain(20.0)
+            );
+            // Butterworth: |H|² = 1/(1 + (Ω/Ωc)^(2n)) in the prewarped frequency.
+            let warp = |f: f64| (std::f64::consts::PI * f / 5000.0).tan();
+            let expected = 1.0 / (1.0 + (warp(60.0) / warp(20.0)).powi(2 * order as i32)).sqrt();
+            assert!((f.gain(60.0) - expected).abs() < 1e-9 * expected.max(1e-3));
+        }
+    }
+
+    #[test]
+    fn zero_phase_passes_ramps_and_slow_sines_and_removes_fast_ones() {
+        let fs = 1000.0;
+        let f = ButterworthLowPass::new(4, 20.0, fs).unwrap();
+        let n = 4000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
+        let constant = vec![3.0; n];
+        assert!(
+            f.filtfilt(&constant)
+                .iter()
+                .all(|v| (v - 3.0).abs() < 1e-12)
+        );
+        // A ramp starts each pass off its steady state by (delay × slope); three cutoff periods
+        // of padding damp that by exp(−3·2π·sin(π/8)) ≈ 8e-4 before the data begin.
+        let ramp: Vec<f64> = t.iter().map(|t| 3.0 + 2.0 * t).collect();
+        let out = f.filtfilt(&ramp);
+        let err = out
+            .iter()
+            .zip(&ramp)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-4, "ramp error {err}");
+        let err = out[200..3800]
+            .iter()
+            .zip(&ramp[200..3800])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-9, "interior ramp error {err}");
+        let slow: Vec<f64> = t
+            .iter()
+            .map(|t| (2.0 * std::f64::consts::PI * t).sin())
+            .collect();
+        let fast: Vec<f64> = t
+            .iter()
+            .map(|t| (2.0 * std::f64::consts::PI * 200.0 * t).sin())
+            .collect();
+        let mixed: Vec<f64> = slow.iter().zip(&fast).map(|(a, b)| a + b).collect();
+        let out = f.filtfilt(&mixed);
+        // Interior: the 1 Hz sine keeps gain |H(1 Hz)|² ≈ 1 − 1e-10 and no phase; the 200 Hz
+        // one is attenuated by |H(200 Hz)|² ≈ 1e-8.
+        let err = out[500..3500]
+            .iter()
+            .zip(&slow[500..3500])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-6, "sine error {err}");
+    }
+
+    #[test]
+    fn rejects_a_cutoff_above_nyquist() {
+        let e = ButterworthLowPass::new(4, 600.0, 1000.0).unwrap_err();
+        assert!(
+            e.to_string().contains("Butterworth cutoff [Hz] is 600"),
+            "{e}"
+        );
+    }
+}

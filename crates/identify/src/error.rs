@@ -1,0 +1,204 @@
+//! Every error a user of the identification pipeline can cause, each naming the thing that was
+//! wrong, where, and what was expected.
+
+use std::fmt;
+
+/// What went wrong in identification.
+#[derive(Clone, Debug, PartialEq)]
+pub enum IdentifyError {
+    /// A file could not be read.
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// A CSV file is malformed.
+    Csv {
+        /// The file (or `"<text>"`).
+        path: String,
+        /// 1-based line number.
+        line: usize,
+        /// What was wrong there.
+        message: String,
+    },
+    /// A named column was asked for but is not in the table.
+    MissingColumn {
+        /// The file (or `"<text>"`).
+        path: String,
+        /// The column asked for.
+        column: String,
+        /// The columns the table has.
+        available: Vec<String>,
+    },
+    /// Two things that must have the same length do not.
+    LengthMismatch {
+        /// What has the wrong length, e.g. `"q of joint 3"`.
+        what: String,
+        /// The length it must have.
+        expected: usize,
+        /// The length it has.
+        found: usize,
+    },
+    /// A sample is NaN or infinite.
+    NonFinite {
+        /// The signal, e.g. `"tau of joint 2"`.
+        what: String,
+        /// 0-based sample index.
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// Time does not strictly increase.
+    TimeNotIncreasing {
+        /// 0-based index of the offending sample.
+        index: usize,
+        /// The time before it.
+        previous: f64,
+        /// Its time.
+        value: f64,
+    },
+    /// Not enough samples (or rows) for what was asked.
+    TooFewSamples {
+        /// What needs them.
+        what: String,
+        /// How many are needed.
+        needed: usize,
+        /// How many there are.
+        found: usize,
+    },
+    /// The data do not excite enough parameters: the observation matrix has lower rank than
+    /// needed.
+    RankDeficient {
+        /// What was being computed.
+        what: String,
+        /// The numeric rank found.
+        rank: usize,
+        /// The rank needed.
+        needed: usize,
+    },
+    /// No trajectory of the requested form can meet the limits.
+    InfeasibleLimits {
+        /// 0-based joint index.
+        joint: usize,
+        /// Why, in words.
+        reason: String,
+    },
+    /// An option or argument is out of its range.
+    InvalidArgument {
+        /// The argument.
+        what: String,
+        /// Its value, in words.
+        value: String,
+        /// What it must be.
+        expected: String,
+    },
+    /// A numerical solver did not reach a solution.
+    SolverFailed {
+        /// Which problem.
+        problem: String,
+        /// The solver's status or the reason.
+        status: String,
+    },
+    /// The estimated parameters do not make a model (e.g. a negative mass in OLS values).
+    Model {
+        /// The dynamics crate's message.
+        message: String,
+    },
+}
+
+impl fmt::Display for IdentifyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            IdentifyError::Io { path, message } => write!(f, "{path}: cannot read: {message}"),
+            IdentifyError::Csv {
+                path,
+                line,
+                message,
+            } => write!(f, "{path}, line {line}: {message}"),
+            IdentifyError::MissingColumn {
+                path,
+                column,
+                available,
+            } => write!(
+                f,
+                "{path}: no column named '{column}' (the header has: {})",
+                available.join(", ")
+            ),
+            IdentifyError::LengthMismatch {
+                what,
+                expected,
+                found,
+            } => write!(f, "{what}: length {found}, expected {expected}"),
+            IdentifyError::NonFinite { what, index, value } => {
+                write!(
+                    f,
+                    "{what}: sample {index} is {value}, expected a finite number"
+                )
+            }
+            IdentifyError::TimeNotIncreasing {
+                index,
+                previous,
+                value,
+            } => write!(
+                f,
+                "time: sample {index} is {value} s after {previous} s; time must strictly increase"
+            ),
+            IdentifyError::TooFewSamples {
+                what,
+                needed,
+                found,
+            } => write!(f, "{what}: {found} samples, at least {needed} needed"),
+            IdentifyError::RankDeficient { what, rank, needed } => write!(
+                f,
+                "{what}: the trajectory does not excite the dynamics enough (numeric rank {rank}, {needed} needed)"
+            ),
+            IdentifyError::InfeasibleLimits { joint, reason } => {
+                write!(
+                    f,
+                    "joint {}: no trajectory meets the limits: {reason}",
+                    joint + 1
+                )
+            }
+            IdentifyError::InvalidArgument {
+                what,
+                value,
+                expected,
+            } => write!(f, "{what} is {value}, expected {expected}"),
+            IdentifyError::SolverFailed { problem, status } => {
+                write!(f, "{problem}: the solver did not converge ({status})")
+            }
+            IdentifyError::Model { message } => {
+                write!(f, "the estimated parameters do not make a model: {message}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for IdentifyError {}
+
+impl From<zerog_dynamics::ModelError> for IdentifyError {
+    fn from(e: zerog_dynamics::ModelError) -> Self {
+        IdentifyError::Model {
+            message: e.to_string(),
+        }
+    }
+}
+
+/// Checks that `value` lies in an open or closed interval, naming it otherwise.
+pub(crate) fn require(
+    ok: bool,
+    what: &str,
+    value: impl fmt::Display,
+    expected: &str,
+) -> Result<(), IdentifyError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(IdentifyError::InvalidArgument {
+            what: what.to_string(),
+            value: value.to_string(),
+            expected: expected.to_string(),
+        })
+    }
+}

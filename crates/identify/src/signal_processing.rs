@@ -1,0 +1,330 @@
+//! From an experiment record to the equations `W p = τ`: zero-phase low-pass filtering of the
+//! positions, central differences for velocities and accelerations, border trimming, `W` at
+//! the full rate, the same anti-alias filter and decimation applied to `τ` and to every column
+//! of `W` (parallel filtering), and per joint the removal of rows where `|q̇_j|` is below a
+//! threshold, where the sign of Coulomb friction is ambiguous.
+
+use std::ops::Range;
+
+use faer::{Col, Mat};
+use zerog_dynamics::Model;
+
+use crate::butterworth::ButterworthLowPass;
+use crate::decimation::Decimator;
+use crate::differentiate::central_differences;
+use crate::error::{IdentifyError, require};
+use crate::observation::{Motion, observation_matrix, thread_count};
+use crate::parameter_layout::ParameterLayout;
+use crate::record::ExperimentRecord;
+
+/// The processing of one experiment. Measured velocities and accelerations are used as they
+/// are when there is no position filter; otherwise (or when the record has none) they are
+/// central differences of the (filtered) positions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Processing {
+    /// Zero-phase Butterworth on the positions: `(order, cutoff (Hz))`; `None` for none.
+    pub position_filter: Option<(usize, f64)>,
+    /// Samples dropped at each end after the position filter, where its start-up transient
+    /// lives (central differences drop one more).
+    pub border: usize,
+    /// Keep one sample in `decimation`, after the anti-alias filter (1 = keep all).
+    pub decimation: usize,
+    /// Order of the anti-alias Butterworth.
+    pub decimation_filter_order: usize,
+    /// Per joint, rows where the (decimated) `|q̇_j|` is below this are removed from joint
+    /// `j`'s equations; `None` keeps every row.
+    pub velocity_threshold: Option<Vec<f64>>,
+    /// Relative spread of sample periods accepted as uniform (filters need uniform sampling).
+    pub uniform_tolerance: f64,
+}
+
+impl Default for Processing {
+    /// No filtering, no decimation, no row removal: for clean (simulated) data with measured
+    /// or exact derivatives.
+    fn default() -> Self {
+        Self {
+            position_filter: None,
+            border: 0,
+            decimation: 1,
+            decimation_filter_order: 8,
+            velocity_threshold: None,
+            uniform_tolerance: 1e-6,
+        }
+    }
+}
+
+/// The stacked equations `W p ≈ τ`, rows grouped by joint.
+#[derive(Clone, Debug)]
+pub struct IdentificationData {
+    /// The observation matrix.
+    pub w: Mat<f64>,
+    /// The torques, in the row order of `w`.
+    pub tau: Col<f64>,
+    /// The rows of each joint's equations.
+    pub joint_rows: Vec<Range<usize>>,
+    /// What the columns are.
+    pub layout: ParameterLayout,
+}
+
+impl IdentificationData {
+    /// Checks shapes and builds (e.g. from a `W` made elsewhere).
+    pub fn new(
+        w: Mat<f64>,
+        tau: Col<f64>,
+        joint_rows: Vec<Range<usize>>,
+        layout: ParameterLayout,
+    ) -> Result<Self, IdentifyError> {
+        if w.ncols() != layout.count() {
+            return Err(IdentifyError::LengthMismatch {
+                what: "columns of W".into(),
+                expected: layout.count(),
+                found: w.ncols(),
+            });
+        }
+        if tau.nrows() != w.nrows() {
+            return Err(IdentifyError::LengthMismatch {
+                what: "tau (rows of W)".into(),
+                expected: w.nrows(),
+                found: tau.nrows(),
+            });
+        }
+        let mut next = 0;
+        for (j, r) in joint_rows.iter().enumerate() {
+            if r.start != next {
+                return Err(IdentifyError::InvalidArgument {
+                    what: format!("rows of joint {}", j + 1),
+                    value: format!("{r:?}"),
+                    expected: format!("a range starting at {next}"),
+                });
+            }
+            next = r.end;
+        }
+        if next != w.nrows() {
+            return Err(IdentifyError::LengthMismatch {
+                what: "joint row ranges (rows covered)".into(),
+                expected: w.nrows(),
+                found: next,
+            });
+        }
+        Ok(Self {
+            w,
+            tau,
+            joint_rows,
+            layout,
+        })
+    }
+
+    /// The number of equations.
+    pub fn rows(&self) -> usize {
+        self.w.nrows()
+    }
+}
+
+/// Runs the processing of `processing` on `record` (which must hold torques).
+pub fn process_experiment<const N: usize>(
+    model: &Model<f64, N>,
+    layout: &ParameterLayout,
+    record: &ExperimentRecord,
+    processing: &Processing,
+) -> Result<IdentificationData, IdentifyError> {
+    check_processing(processing)?;
+    let tau = record.require_tau("identification")?;
+    if record.dof() != N {
+        return Err(IdentifyError::LengthMismatch {
+            what: "experiment record (number of joints)".into(),
+            expected: N,
+            found: record.dof(),
+        });
+    }
+    let (period, uniform) = record.sample_period(processing.uniform_tolerance);
+    let filtering = processing.position_filter.is_some() || processing.decimation > 1;
+    if filtering && !uniform {
+        return Err(IdentifyError::InvalidArgument {
+            what: "sample times".into(),
+            value: "non-uniform".into(),
+            expected: format!(
+                "a uniform period (within {}) for filtering and decimation",
+                processing.uniform_tolerance
+            ),
+        });
+    }
+    let rate = 1.0 / period;
+    let q: Vec<Vec<f64>> = match processing.position_filter {
+        Some((order, cutoff)) => {
+            let filter = ButterworthLowPass::new(order, cutoff, rate)?;
+            record.q().iter().map(|x| filter.filtfilt(x)).collect()
+        }
+        None => record.q().to_vec(),
+    };
+    let (qd, qdd, first) = match (record.qd(), record.qdd(), processing.position_filter) {
+        (Some(qd), Some(qdd), None) => (qd.to_vec(), qdd.to_vec(), 0),
+        _ => {
+            // Derive from the (filtered) positions; the result starts one sample later.
+            let (v, a): (Vec<_>, Vec<_>) = q
+                .iter()
+                .map(|x| central_differences(record.time(), x))
+                .unzip();
+            (v, a, 1)
+        }
+    };
+    let derived = qd[0].len();
+    let border = processing.border;
+    if derived <= 2 * border + 1 {
+        return Err(IdentifyError::TooFewSamples {
+            what: "experiment record after border trimming".into(),
+            needed: 2 * border + 2 + 2 * first,
+            found: record.len(),
+        });
+    }
+    // Samples kept, as indices of the record: the same ones for q, q̇, q̈ and τ.
+    let keep = first + border..first + derived - border;
+    let cut = |x: &[Vec<f64>], offset: usize| -> Vec<Vec<f64>> {
+        x.iter()
+            .map(|c| c[keep.start - offset..keep.end - offset].to_vec())
+            .collect()
+    };
+    let (q, qd, qdd) = (cut(&q, 0), cut(&qd, first), cut(&qdd, first));
+    let tau = cut(tau, 0);
+    let w = observation_matrix(
+        model,
+        layout,
+        Motion {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+        },
+    )?;
+    let decimator = Decimator::new(
+        processing.decimation,
+        rate,
+        processing.decimation_filter_order,
+    )?;
+    let joint_blocks = decimate_blocks(&w, &tau, &qd, &decimator);
+    let data = remove_slow_rows(joint_blocks, processing.velocity_threshold.as_deref(), N)?;
+    IdentificationData::new(data.0, data.1, data.2, layout.clone())
+}
+
+/// One joint's equations after decimation: `W` block columns, `τ` and `q̇_j`, decimated.
+struct JointBlock {
+    columns: Vec<Vec<f64>>,
+    tau: Vec<f64>,
+    speed: Vec<f64>,
+}
+
+/// Decimates, per joint block, every column of `W`, the torque and the joint velocity, the
+/// columns shared out among threads.
+fn decimate_blocks(
+    w: &Mat<f64>,
+    tau: &[Vec<f64>],
+    qd: &[Vec<f64>],
+    decimator: &Decimator,
+) -> Vec<JointBlock> {
+    let n = tau.len();
+    let m = tau[0].len();
+    let cols = w.ncols();
+    // Task t < n·cols is column t % cols of joint t / cols; then τ_j and q̇_j.
+    let tasks = n * cols + 2 * n;
+    let signal = |t: usize| -> &[f64] {
+        if t < n * cols {
+            let (j, c) = (t / cols, t % cols);
+            &w.col_as_slice(c)[j * m..(j + 1) * m]
+        } else if t < n * cols + n {
+            &tau[t - n * cols]
+        } else {
+            &qd[t - n * cols - n]
+        }
+    };
+    let threads = thread_count(tasks * m, 1 << 16);
+    let mut out: Vec<Vec<f64>> = vec![Vec::new(); tasks];
+    std::thread::scope(|scope| {
+        let chunk = tasks.div_ceil(threads);
+        for (i, slot) in out.chunks_mut(chunk).enumerate() {
+            let signal = &signal;
+            scope.spawn(move || {
+                for (k, s) in slot.iter_mut().enumerate() {
+                    *s = decimator.apply(signal(i * chunk + k));
+                }
+            });
+        }
+    });
+    let mut speeds = out.split_off(n * cols + n);
+    let mut taus = out.split_off(n * cols);
+    let mut blocks: Vec<JointBlock> = Vec::with_capacity(n);
+    for j in (0..n).rev() {
+        blocks.push(JointBlock {
+            columns: out.split_off(j * cols),
+            tau: taus.pop().unwrap_or_default(),
+            speed: speeds.pop().unwrap_or_default(),
+        });
+    }
+    blocks.reverse();
+    blocks
+}
+
+/// `W`, `τ` and the rows of each joint.
+type StackedEquations = (Mat<f64>, Col<f64>, Vec<Range<usize>>);
+
+/// Drops the rows of joint `j` where `|q̇_j| < threshold[j]` and stacks the blocks.
+fn remove_slow_rows(
+    blocks: Vec<JointBlock>,
+    threshold: Option<&[f64]>,
+    dof: usize,
+) -> Result<StackedEquations, IdentifyError> {
+    if let Some(t) = threshold
+        && t.len() != dof
+    {
+        return Err(IdentifyError::LengthMismatch {
+            what: "velocity thresholds".into(),
+            expected: dof,
+            found: t.len(),
+        });
+    }
+    let kept: Vec<Vec<usize>> = blocks
+        .iter()
+        .enumerate()
+        .map(|(j, b)| {
+            (0..b.tau.len())
+                .filter(|&k| threshold.is_none_or(|t| b.speed[k].abs() >= t[j]))
+                .collect()
+        })
+        .collect();
+    let rows: usize = kept.iter().map(Vec::len).sum();
+    let cols = blocks.first().map_or(0, |b| b.columns.len());
+    let mut w = Mat::<f64>::zeros(rows, cols);
+    let mut tau = Col::<f64>::zeros(rows);
+    let mut ranges = Vec::with_capacity(dof);
+    let mut start = 0;
+    for (b, keep) in blocks.iter().zip(&kept) {
+        for c in 0..cols {
+            let dst = &mut w.col_as_slice_mut(c)[start..start + keep.len()];
+            for (d, &k) in dst.iter_mut().zip(keep) {
+                *d = b.columns[c][k];
+            }
+        }
+        for (i, &k) in keep.iter().enumerate() {
+            tau[start + i] = b.tau[k];
+        }
+        ranges.push(start..start + keep.len());
+        start += keep.len();
+    }
+    Ok((w, tau, ranges))
+}
+
+/// Checks the processing options that do not depend on the record.
+fn check_processing(processing: &Processing) -> Result<(), IdentifyError> {
+    require(
+        processing.decimation >= 1,
+        "decimation factor",
+        processing.decimation,
+        "at least 1",
+    )?;
+    if let Some(t) = &processing.velocity_threshold {
+        require(
+            t.iter().all(|v| v.is_finite() && *v >= 0.0),
+            "velocity thresholds",
+            format!("{t:?}"),
+            "finite and non-negative",
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,138 @@
+//! Validation of an identified model: torque prediction errors on held-out data (per joint RMS,
+//! per joint relative error `‖e_j‖/‖τ_j‖`, global relative error), and physical consistency
+//! (each body's pseudo-inertia eigenvalues, non-negative drive parameters, and the mass matrix
+//! positive definite on random configurations).
+
+use zerog_dynamics::nalgebra::{SVector, SymmetricEigen};
+use zerog_dynamics::{Model, Workspace, mass_matrix};
+
+use crate::random::SplitMix64;
+use crate::signal_processing::IdentificationData;
+
+/// Torque prediction errors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PredictionErrors {
+    /// Per joint, RMS of `τ − W x` [N m].
+    pub joint_rms: Vec<f64>,
+    /// Per joint, `‖e_j‖ / ‖τ_j‖`.
+    pub joint_relative: Vec<f64>,
+    /// `‖e‖ / ‖τ‖` over all joints.
+    pub global_relative: f64,
+}
+
+/// Errors of the torques predicted by the full parameter vector `x` (standard and drive
+/// parameters; a base estimate through [`crate::BaseParameters::full_vector`]) on `data`,
+/// typically a held-out experiment processed like the identification one.
+pub fn prediction_errors(data: &IdentificationData, x: &[f64]) -> PredictionErrors {
+    let mut predicted = vec![0.0; data.rows()];
+    for (c, xc) in x.iter().enumerate() {
+        if *xc != 0.0 {
+            for (p, w) in predicted.iter_mut().zip(data.w.col_as_slice(c)) {
+                *p += w * xc;
+            }
+        }
+    }
+    let (mut total_e, mut total_t) = (0.0, 0.0);
+    let mut joint_rms = Vec::new();
+    let mut joint_relative = Vec::new();
+    for rows in &data.joint_rows {
+        let (mut e2, mut t2) = (0.0, 0.0);
+        for i in rows.clone() {
+            e2 += (data.tau[i] - predicted[i]).powi(2);
+            t2 += data.tau[i].powi(2);
+        }
+        joint_rms.push((e2 / rows.len().max(1) as f64).sqrt());
+        joint_relative.push(if t2 > 0.0 { (e2 / t2).sqrt() } else { 0.0 });
+        total_e += e2;
+        total_t += t2;
+    }
+    PredictionErrors {
+        joint_rms,
+        joint_relative,
+        global_relative: if total_t > 0.0 {
+            (total_e / total_t).sqrt()
+        } else {
+            0.0
+        },
+    }
+}
+
+/// The physical consistency of a model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConsistencyReport {
+    /// Per body, the eigenvalues of its 4×4 pseudo-inertia, ascending (all ≥ 0 when the body
+    /// is a real mass distribution).
+    pub pseudo_inertia_eigenvalues: Vec<[f64; 4]>,
+    /// Joints (0-based) with a negative armature or friction coefficient.
+    pub negative_drive: Vec<usize>,
+    /// The smallest eigenvalue of `M(q)` over the configurations tried.
+    pub smallest_mass_matrix_eigenvalue: f64,
+    /// How many configurations were tried.
+    pub configurations: usize,
+}
+
+impl ConsistencyReport {
+    /// `true` when every pseudo-inertia is PSD within `tolerance` (relative to its largest
+    /// eigenvalue), no drive parameter is negative and `M(q)` was positive definite everywhere.
+    pub fn is_consistent(&self, tolerance: f64) -> bool {
+        self.pseudo_inertia_eigenvalues
+            .iter()
+            .all(|e| e[0] >= -tolerance * e[3].abs())
+            && self.negative_drive.is_empty()
+            && self.smallest_mass_matrix_eigenvalue > 0.0
+    }
+}
+
+/// Checks `model`: pseudo-inertias, drives, and `M(q)` on `configurations` random
+/// configurations within the joint limits (±π where unbounded).
+pub fn physical_consistency<const N: usize>(
+    model: &Model<f64, N>,
+    configurations: usize,
+    seed: u64,
+) -> ConsistencyReport {
+    let pseudo_inertia_eigenvalues = model
+        .joints()
+        .iter()
+        .map(|j| {
+            let mut e: Vec<f64> = SymmetricEigen::new(j.body.pseudo_inertia())
+                .eigenvalues
+                .iter()
+                .copied()
+                .collect();
+            e.sort_by(f64::total_cmp);
+            [e[0], e[1], e[2], e[3]]
+        })
+        .collect();
+    let negative_drive = (0..N)
+        .filter(|&i| {
+            let d = &model.joint(i).drive;
+            d.armature < 0.0 || d.coulomb < 0.0 || d.viscous < 0.0
+        })
+        .collect();
+    let mut rng = SplitMix64::new(seed);
+    let mut ws = Workspace::new();
+    let mut smallest = f64::INFINITY;
+    for _ in 0..configurations {
+        let q = SVector::<f64, N>::from_fn(|i, _| {
+            let l = &model.joint(i).limits;
+            let pi = std::f64::consts::PI;
+            let low = if l.lower.is_finite() { l.lower } else { -pi };
+            let high = if l.upper.is_finite() { l.upper } else { pi };
+            rng.uniform(low, high)
+        });
+        let m = mass_matrix(model, &mut ws, &q);
+        let m = faer::Mat::from_fn(N, N, |i, j| m[(i, j)]);
+        let e = m
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .map_or(f64::NAN, |e| {
+                e.iter().copied().fold(f64::INFINITY, f64::min)
+            });
+        smallest = smallest.min(e);
+    }
+    ConsistencyReport {
+        pseudo_inertia_eigenvalues,
+        negative_drive,
+        smallest_mass_matrix_eigenvalue: smallest,
+        configurations,
+    }
+}

@@ -1,0 +1,68 @@
+//! Optimised excitation on the KR210 with the paper's limits (equations 12–17).
+
+use zerog_dynamics::Model;
+use zerog_identify::{
+    BaseParameterOptions, Derivative, DriveTerms, ExcitationLimits, ExcitationOptions,
+    ParameterLayout, SplitMix64, design_excitation, limit_violation, random_feasible_coefficients,
+    structural_base_parameters,
+};
+
+#[test]
+fn optimised_kr210_excitation_is_far_better_conditioned_than_random_and_feasible() {
+    let model = Model::<f64, 6>::default_robot();
+    let layout = ParameterLayout::new(6, DriveTerms::none()).unwrap();
+    let base = structural_base_parameters(&model, &layout, 300, 1, BaseParameterOptions::default())
+        .unwrap();
+    let limits = ExcitationLimits::paper();
+    let options = ExcitationOptions {
+        fundamental: 0.5,
+        grid_points: 100,
+        max_iterations: 25,
+        verbose: true,
+        ..ExcitationOptions::default()
+    };
+    let mut rng = SplitMix64::new(3);
+    let start = random_feasible_coefficients(&limits, &options, &mut rng).unwrap();
+    let design = design_excitation(&model, &layout, &base, &limits, &start, &options).unwrap();
+    // Other random feasible starts, for comparison.
+    let random: Vec<f64> = (0..5)
+        .map(|_| {
+            let z = random_feasible_coefficients(&limits, &options, &mut rng).unwrap();
+            let o = ExcitationOptions {
+                max_iterations: 0,
+                verbose: false,
+                ..options.clone()
+            };
+            design_excitation(&model, &layout, &base, &limits, &z, &o)
+                .unwrap()
+                .condition
+                .0
+        })
+        .collect();
+    println!(
+        "excitation: cond {:.1} (normalised {:.1}) from {:.1} (normalised {:.1}) in {} iterations, {:.2} s; random feasible starts: {random:.1?}; fine-grid violation {:.2e}",
+        design.condition.0,
+        design.condition.1,
+        design.start_condition.0,
+        design.start_condition.1,
+        design.history.len() - 1,
+        design.seconds,
+        design.fine_grid_violation
+    );
+    let best_random = random.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(design.condition.0 < 0.2 * best_random.min(design.start_condition.0));
+    // Limits hold on a grid ten times finer than the one optimised on.
+    assert!(design.fine_grid_violation <= 0.0);
+    assert!(limit_violation(&design.trajectory, &limits, 5000) <= 0.0);
+    // Boundary conditions (15)–(17).
+    let t = &design.trajectory;
+    for (d, target) in [
+        (Derivative::Position, limits.start.clone()),
+        (Derivative::Velocity, vec![0.0; 6]),
+        (Derivative::Acceleration, vec![0.0; 6]),
+    ] {
+        for (v, w) in t.evaluate(0.0, d).iter().zip(&target) {
+            assert!((v - w).abs() < 1e-12, "{d:?}: {v} vs {w}");
+        }
+    }
+}

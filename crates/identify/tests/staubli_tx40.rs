@@ -1,0 +1,305 @@
+//! The real Stäubli TX40 log (tests/data/staubli_tx40, from FIGAROH, Apache-2.0): reproduce the
+//! published reference base parameters (`reference_results/TX40_bp_5.csv`).
+//!
+//! The log is motor-side at 5 kHz; the processing is the one its README describes: joint
+//! angles `q = R⁻¹ q_m` and torques `τ = Rᵀ τ_m` with the coupled wrist, the URDF's MDH offsets
+//! on q2 and q3, a 4th-order zero-phase Butterworth at 100 Hz on the positions, central
+//! differences, border trimming, parallel decimation to 50 Hz and the per-joint removal of
+//! rows below `dq_lim`.
+//!
+//! The reference model writes the wrist coupling with the coupled drive's own-joint share
+//! folded into joints 5 and 6 (their `Ia5, fv5` are `Ia5 + Iam6, fv5 + fvm6` here, as the drive
+//! on `q5 + q6` acts with its full `s̈, ṡ` in both rows). Each reference expression is mapped to
+//! a linear functional of this crate's parameters, checked to be identifiable from our base
+//! parameters (in the row space of `π* = C p`), and evaluated from our estimate.
+
+use std::path::PathBuf;
+
+use zerog_dynamics::{ChainSelection, Model, RobotDescription};
+use zerog_identify::{
+    BaseParameterOptions, BaseParameters, CompressedEquations, CoupledDrive, CsvColumns, CsvTable,
+    DriveTerms, ExperimentRecord, LeastSquaresEstimate, ParameterLayout, Processing, Transmission,
+    faer::Mat, ordinary_least_squares, process_experiment, weighted_least_squares,
+};
+
+fn data_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/staubli_tx40")
+}
+
+const RATIOS: [f64; 6] = [32.0, 32.0, 45.0, -48.0, 45.0, 32.0];
+const DQ_LIM: [f64; 6] = [0.0501, 0.0501, 0.0750, 0.0716, 0.0559, 0.1222];
+
+fn tx40_record() -> ExperimentRecord {
+    let joints: Vec<String> = (1..=6).map(|j| format!("Joint_{j}")).collect();
+    let columns = CsvColumns {
+        sample_period: Some(0.0002),
+        q: joints.clone(),
+        ..Default::default()
+    };
+    let positions = CsvTable::read(data_dir().join("pos_read_data.csv")).unwrap();
+    let torques = CsvTable::read(data_dir().join("curr_data.csv")).unwrap();
+    let names: Vec<&str> = joints.iter().map(String::as_str).collect();
+    let motor = ExperimentRecord::from_table(&positions, &columns)
+        .unwrap()
+        .with_torques(torques.select(&names).unwrap())
+        .unwrap();
+    let transmission = Transmission::from_ratios(&RATIOS)
+        .unwrap()
+        .with_coupling(5, 4, RATIOS[5])
+        .unwrap();
+    let mut record = transmission.to_joint_side(motor).unwrap();
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    record
+        .offset_positions(&[0.0, -half_pi, half_pi, 0.0, 0.0, 0.0])
+        .unwrap();
+    record
+}
+
+fn tx40_model() -> Model<f64, 6> {
+    RobotDescription::from_urdf_file(
+        data_dir().join("tx40_mdh_modified.urdf"),
+        &ChainSelection::default(),
+    )
+    .unwrap()
+    .to_model()
+    .unwrap()
+}
+
+fn tx40_layout() -> ParameterLayout {
+    ParameterLayout::new(
+        6,
+        DriveTerms {
+            torque_offsets: true,
+            coupled: vec![CoupledDrive::sum_of("m6", &[4, 5], 6)],
+        },
+    )
+    .unwrap()
+}
+
+/// The README's processing. (FIGAROH's script passes `ts·fc/2` as scipy's normalised cutoff,
+/// so its position filter is really at 25 Hz; with 25 Hz here the worst errors below drop from
+/// 1.9 % to 1.1 % (friction) and 1.5 % (well-identified): the README's 100 Hz is kept.)
+fn processing() -> Processing {
+    Processing {
+        position_filter: Some((4, 100.0)),
+        border: 20,
+        decimation: 100,
+        decimation_filter_order: 8,
+        velocity_threshold: Some(DQ_LIM.to_vec()),
+        ..Processing::default()
+    }
+}
+
+/// One row of the reference file.
+struct Reference {
+    expression: String,
+    ols: f64,
+    ols_std_percent: f64,
+}
+
+fn references() -> Vec<Reference> {
+    let text = std::fs::read_to_string(data_dir().join("reference_results/TX40_bp_5.csv")).unwrap();
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Reference {
+                expression: f[0].to_string(),
+                ols: f[1].parse().unwrap(),
+                ols_std_percent: f[2].parse().unwrap(),
+            }
+        })
+        .collect()
+}
+
+/// The functional of our parameters that a reference standard-parameter name stands for.
+fn reference_name(name: &str, layout: &ParameterLayout) -> Vec<(usize, f64)> {
+    let ours = |n: &str| layout.column(n).unwrap_or_else(|| panic!("no column {n}"));
+    match name {
+        // Folded wrist coupling (see the file comment).
+        "Ia5" | "Ia6" | "fv5" | "fv6" => {
+            let drive = if name.starts_with("Ia") {
+                "Iam6"
+            } else {
+                "fvm6"
+            };
+            vec![(ours(name), 1.0), (ours(drive), 1.0)]
+        }
+        "fsm6" => vec![(ours("fcm6"), 1.0)],
+        _ => {
+            let renamed = name.strip_prefix("fs").map(|j| format!("fc{j}"));
+            vec![(ours(renamed.as_deref().unwrap_or(name)), 1.0)]
+        }
+    }
+}
+
+/// Parses "Izz1 + 1.0*Ia1 - 0.05*m3" into a coefficient vector over our columns.
+fn functional(expression: &str, layout: &ParameterLayout) -> Vec<f64> {
+    let mut c = vec![0.0; layout.count()];
+    let mut sign = 1.0;
+    for token in expression.split_whitespace() {
+        match token {
+            "+" => sign = 1.0,
+            "-" => sign = -1.0,
+            term => {
+                let (k, name) = match term.split_once('*') {
+                    Some((k, name)) => (k.parse::<f64>().unwrap(), name),
+                    None => (1.0, term),
+                };
+                for (col, w) in reference_name(name, layout) {
+                    c[col] += sign * k * w;
+                }
+            }
+        }
+    }
+    c
+}
+
+/// Value and standard deviation of the functional `c·p` from the base estimate, and how far
+/// `c` is from the row space of `C` (relative; ~1e-10 means identifiable).
+fn evaluate(c: &[f64], base: &BaseParameters, est: &LeastSquaresEstimate) -> (f64, f64, f64) {
+    let coefficients = base.coefficients();
+    let r = base.rank();
+    // Solve Cᵀ α = c in the least-squares sense.
+    let ct = Mat::from_fn(c.len(), r, |i, k| coefficients[(k, i)]);
+    let rhs = Mat::from_fn(c.len(), 1, |i, _| c[i]);
+    let alpha = {
+        use zerog_identify::faer::linalg::solvers::SolveLstsq;
+        ct.qr().solve_lstsq(rhs.as_ref())
+    };
+    let fitted: Vec<f64> = (0..c.len())
+        .map(|i| (0..r).map(|k| ct[(i, k)] * alpha[(k, 0)]).sum())
+        .collect();
+    let norm = c.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let miss = fitted
+        .iter()
+        .zip(c)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt()
+        / norm;
+    let value = (0..r).map(|k| alpha[(k, 0)] * est.values[k]).sum();
+    let variance: f64 = (0..r)
+        .map(|i| {
+            (0..r)
+                .map(|k| alpha[(i, 0)] * est.covariance[(i, k)] * alpha[(k, 0)])
+                .sum::<f64>()
+        })
+        .sum();
+    (value, variance.max(0.0).sqrt(), miss)
+}
+
+fn is_friction_or_drive(expression: &str) -> bool {
+    // The README's list: fv1–fv6, fs1–fs5, fvm6, fsm6 (fs6 and Iam6 are poorly identified
+    // in the reference itself, %σ 56 and 48).
+    let name = expression.split_whitespace().next().unwrap_or("");
+    (name.starts_with("fv") || name.starts_with("fs")) && name != "fs6"
+}
+
+#[test]
+fn reproduces_the_published_tx40_base_parameters() {
+    let model = tx40_model();
+    let layout = tx40_layout();
+    let record = tx40_record();
+    let data = process_experiment(&model, &layout, &record, &processing()).unwrap();
+    let rows: Vec<usize> = data.joint_rows.iter().map(|r| r.len()).collect();
+    println!("equations per joint after row removal: {rows:?}");
+    let equations = CompressedEquations::new(&data);
+    let combined = equations.combined(None);
+    let n = layout.count();
+    let base = BaseParameters::new(
+        combined.as_ref().subcols(0, n),
+        &layout,
+        BaseParameterOptions::default(),
+    )
+    .unwrap();
+    let ols = ordinary_least_squares(&equations, &base).unwrap();
+    let wls = weighted_least_squares(&equations, &base).unwrap();
+    println!(
+        "{} base parameters, cond(W1) {:.1}, relative residual OLS {:.4}, WLS {:.4}",
+        base.rank(),
+        ols.condition_number,
+        ols.relative_residual,
+        wls.relative_residual
+    );
+    // Every reference parameter is identifiable from ours, and the well-identified ones agree.
+    let mut worst_friction: f64 = 0.0;
+    let mut worst_well: f64 = 0.0;
+    let mut compared = (0, 0);
+    for r in references() {
+        let c = functional(&r.expression, &layout);
+        let (value, sigma, miss) = evaluate(&c, &base, &ols);
+        let name = r.expression.split_whitespace().next().unwrap();
+        let error = 100.0 * (value - r.ols) / r.ols.abs();
+        println!(
+            "{name:>6}  ours {value:>10.5} ({:>7.2} %σ)  ref {:>10.5} ({:>7.2} %σ)  {error:>+8.2} %",
+            100.0 * sigma / value.abs(),
+            r.ols,
+            r.ols_std_percent,
+        );
+        assert!(
+            miss < 1e-6,
+            "{}: not identifiable from our base ({miss:e})",
+            r.expression
+        );
+        if is_friction_or_drive(&r.expression) {
+            worst_friction = worst_friction.max(error.abs());
+            compared.0 += 1;
+            assert!(
+                error.abs() < 3.0,
+                "{name}: {error:+.2} % from the reference"
+            );
+        }
+        if r.ols_std_percent < 5.0 {
+            worst_well = worst_well.max(error.abs());
+            compared.1 += 1;
+            assert!(
+                error.abs() < 5.0,
+                "{name}: {error:+.2} % from the reference"
+            );
+        }
+    }
+    println!(
+        "worst error: friction and drive {worst_friction:.2} % ({} compared), well-identified {worst_well:.2} % ({} compared)",
+        compared.0, compared.1
+    );
+    assert_eq!(compared, (13, 19));
+}
+
+#[test]
+fn physically_consistent_tx40_model() {
+    use zerog_identify::{ConsistentOptions, physical_consistency, physically_consistent_estimate};
+    let model = tx40_model();
+    let layout = tx40_layout();
+    let data = process_experiment(&model, &layout, &tx40_record(), &processing()).unwrap();
+    let equations = CompressedEquations::new(&data);
+    let combined = equations.combined(None);
+    let base = BaseParameters::new(
+        combined.as_ref().subcols(0, layout.count()),
+        &layout,
+        BaseParameterOptions::default(),
+    )
+    .unwrap();
+    let ols = ordinary_least_squares(&equations, &base).unwrap();
+    let start = std::time::Instant::now();
+    let est =
+        physically_consistent_estimate(&model, &equations, &ConsistentOptions::default()).unwrap();
+    let elapsed = start.elapsed().as_secs_f64() * 1e3;
+    let report = physical_consistency(&est.model, 10_000, 1);
+    let friction: Vec<String> = ["fv1", "fc1", "fv2", "fc2", "fvm6", "fcm6"]
+        .iter()
+        .map(|n| format!("{n} {:.3}", est.parameters[layout.column(n).unwrap()]))
+        .collect();
+    println!(
+        "consistent TX40: {} Newton steps, {elapsed:.1} ms, relative residual {:.5} (OLS {:.5}), min M eigenvalue {:.3e}, {friction:?}",
+        est.newton_steps,
+        est.relative_residual,
+        ols.relative_residual,
+        report.smallest_mass_matrix_eigenvalue
+    );
+    assert!(report.is_consistent(0.0), "{report:?}");
+    // The OLS estimate is not physical (negative Izz4 + Iyy5 among others); forcing
+    // consistency costs fit: here 0.4 % of the residual, bounded at 1 %.
+    assert!(est.relative_residual >= ols.relative_residual * (1.0 - 1e-9));
+    assert!(est.relative_residual <= 1.01 * ols.relative_residual);
+}
