@@ -8,27 +8,15 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use zerog::dynamics::nalgebra::SVector;
 use zerog::dynamics::{
-    ChainSelection, Model, Real, Regressor, RobotDescription, Workspace, coriolis_matrix,
-    forward_dynamics, gravity_torque, mass_matrix, regressor, rnea,
+    Model, Real, Regressor, Workspace, coriolis_matrix, forward_dynamics, gravity_torque,
+    mass_matrix, regressor, rnea,
 };
 
-const STATES: usize = 64;
+#[path = "robots.rs"]
+mod robots;
+use robots::robot;
 
-fn robot(name: &str) -> Model<f64, 6> {
-    match name {
-        "kr210" => Model::default_robot(),
-        _ => RobotDescription::from_urdf_file(
-            format!(
-                "{}/crates/dynamics/tests/fixtures/urdf/{name}.urdf",
-                env!("CARGO_MANIFEST_DIR")
-            ),
-            &ChainSelection::default(),
-        )
-        .unwrap()
-        .to_model()
-        .unwrap(),
-    }
-}
+const STATES: usize = 64;
 
 struct States<T: Real> {
     q: Vec<SVector<T, 6>>,

@@ -10,25 +10,13 @@ use std::hint::black_box;
 
 use zerog::dynamics::nalgebra::SVector;
 use zerog::dynamics::{
-    ChainSelection, Model, Real, Regressor, RobotDescription, Workspace, coriolis_matrix,
-    forward_dynamics, gravity_torque, mass_matrix, regressor, rnea,
+    Model, Real, Regressor, Workspace, coriolis_matrix, forward_dynamics, gravity_torque,
+    mass_matrix, regressor, rnea,
 };
 
-fn robot(name: &str) -> Model<f64, 6> {
-    match name {
-        "kr210" => Model::default_robot(),
-        _ => RobotDescription::from_urdf_file(
-            format!(
-                "{}/crates/dynamics/tests/fixtures/urdf/{name}.urdf",
-                env!("CARGO_MANIFEST_DIR")
-            ),
-            &ChainSelection::default(),
-        )
-        .unwrap_or_else(|e| panic!("{name}: {e}"))
-        .to_model()
-        .unwrap(),
-    }
-}
+#[path = "../benches/robots.rs"]
+mod robots;
+use robots::robot;
 
 #[inline(never)]
 fn measured_calls<T: Real>(algorithm: &str, model: &Model<T, 6>, states: &[[SVector<T, 6>; 4]]) {
