@@ -68,6 +68,7 @@ mod parameter_layout;
 mod physically_consistent;
 mod random;
 mod record;
+mod run_record;
 mod signal_processing;
 mod simulated_experiment;
 mod structural;
