@@ -46,7 +46,11 @@ fn an_mcap_record_becomes_the_same_experiment() {
     std::fs::remove_file(&path).ok();
     assert_eq!((e.len(), e.dof()), (SAMPLES, DOF));
     for k in 0..SAMPLES {
-        assert_eq!(e.time()[k], (k as u64 * 2_000_000) as f64 * 1e-9, "time in seconds from ns");
+        assert_eq!(
+            e.time()[k],
+            (k as u64 * 2_000_000) as f64 * 1e-9,
+            "time in seconds from ns"
+        );
         for j in 0..DOF {
             assert_eq!(e.q()[j][k], r.joint_state.q[k * DOF + j]);
             assert_eq!(e.qd().unwrap()[j][k], r.joint_state.qd[k * DOF + j]);
