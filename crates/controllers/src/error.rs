@@ -68,6 +68,10 @@ impl core::fmt::Display for ConfigError {
     }
 }
 
+/// So `?` carries it into `Box<dyn Error>` and error-chaining libraries (`core::error`: no
+/// std needed).
+impl core::error::Error for ConfigError {}
+
 /// Checks a scalar is finite.
 pub(crate) fn finite<T: Real>(x: T, what: &'static str) -> Result<T, ConfigError> {
     if x.is_finite() {

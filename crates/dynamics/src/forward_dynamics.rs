@@ -30,6 +30,10 @@ impl core::fmt::Display for DynamicsError {
     }
 }
 
+/// So `?` carries it into `Box<dyn Error>` and error-chaining libraries (`core::error`: no
+/// std needed).
+impl core::error::Error for DynamicsError {}
+
 /// `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q))`, the inverse of [`rnea`](crate::rnea) (no friction:
 /// subtract it from `tau` first, as [`simulate`](crate::simulate) does).
 pub fn forward_dynamics<T: Real, const N: usize>(

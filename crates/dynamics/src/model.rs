@@ -144,6 +144,10 @@ impl core::fmt::Display for ModelError {
     }
 }
 
+/// So `?` carries it into `Box<dyn Error>` and error-chaining libraries (`core::error`: no
+/// std needed).
+impl core::error::Error for ModelError {}
+
 /// A serial arm with `N` movable joints, in scalar `T`. Immutable once built except through
 /// the setters, which keep its derived data consistent.
 #[derive(Clone, Debug, PartialEq)]
