@@ -172,3 +172,113 @@ def test_wrong_measurement_shapes_raise():
     c = zerog.PdPlus(MODEL, FOURIER, KP, KD, **FREE)
     with pytest.raises(ValueError, match=r"qd: expected shape \(6,\), got \(5,\)"):
         c.step(0.0, Q0, np.zeros(5))
+
+
+LIMIT = np.array([3e3, 5e3, 2e3, 100.0, 60.0, 20.0])
+CONTROLLERS = {
+    "pd_plus": lambda ref, **kw: zerog.PdPlus(MODEL, ref, KP, KD, **kw),
+    "vs": lambda ref, **kw: zerog.VariableStructure(MODEL, ref, KP, KD, np.full(N, 50.0), **kw),
+    "vs_layer": lambda ref, **kw: zerog.VariableStructure(MODEL, ref, KP, KD, np.full(N, 50.0), boundary_layer=0.4, **kw),
+    "cascade": lambda ref, **kw: zerog.CascadedPdPlus(MODEL, ref, 15.0, 0.05, KD, 0.1 * KD, derivative_filter_time=2e-3, **kw),
+    "computed_torque": lambda ref, **kw: zerog.ComputedTorque(MODEL, ref, 900.0, 60.0, **kw),
+}
+
+
+def measured(k):
+    """A state near FOURIER at step k (1 ms steps): a few mrad and 0.1 rad/s off."""
+    qdes, qddes, _ = FOURIER.sample(k * 1e-3)
+    return qdes + 0.01 * np.sin(0.7 * k + np.arange(N)), qddes + 0.2 * np.cos(1.3 * k - np.arange(N))
+
+
+@pytest.mark.parametrize("mode", ["ground", "space"])
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_last_parts_sum_to_the_unsaturated_torque_and_clip_to_the_command(name, mode):
+    free = CONTROLLERS[name](FOURIER, mode=mode, **FREE)
+    limited = CONTROLLERS[name](FOURIER, mode=mode, torque_limit=LIMIT)
+    saturated = 0
+    for k in range(30):
+        q, qd = measured(k)
+        tau = free.step(k * 1e-3, q, qd)
+        command = limited.step(k * 1e-3, q, qd)
+        parts = free.last_parts
+        assert set(parts) == {"feedforward", "feedback", "switching"}
+        total = parts["feedforward"] + parts["feedback"] + parts["switching"]
+        if name == "computed_torque":
+            # feedforward = torque − M̂(q)(K_P e + K_D ė), then the sum: two half-ulp roundings.
+            scale = np.maximum(np.abs(tau), np.abs(parts["feedforward"]))
+            assert (np.abs(total - tau) <= np.finfo(float).eps * scale).all()
+        else:
+            np.testing.assert_array_equal(total, tau)  # the law's own sum, bit for bit
+        for key, value in limited.last_parts.items():
+            np.testing.assert_array_equal(value, parts[key])  # saturation does not touch them
+        np.testing.assert_array_equal(command, np.clip(tau, -LIMIT, LIMIT))
+        np.testing.assert_allclose(command, np.clip(total, -LIMIT, LIMIT), rtol=0, atol=np.abs(total - tau).max())
+        assert limited.status.saturated == list(np.abs(tau) > LIMIT)
+        saturated += any(limited.status.saturated)
+    assert saturated > 0, "nothing saturated: the clip is untested"
+
+
+def test_last_parts_are_what_each_law_says():
+    z = np.zeros(N)
+    hold = zerog.Hold(Q0)
+    # PD+ at the reference: in space mode nothing to feed forward or back; on the ground, gravity.
+    space = zerog.PdPlus(MODEL, hold, KP, KD, mode="space", **FREE)
+    space.step(0.0, Q0, z)
+    for value in space.last_parts.values():
+        np.testing.assert_array_equal(value, z)
+    ground = zerog.PdPlus(MODEL, hold, KP, KD, **FREE)
+    ground.step(0.0, Q0, z)
+    close(ground.last_parts["feedforward"], MODEL.gravity_torque(Q0))
+    np.testing.assert_array_equal(ground.last_parts["feedback"], z)
+    # PD+ off a moving reference: inverse dynamics on the desired motion, K_P e + K_D ė.
+    c = zerog.PdPlus(MODEL, FOURIER, KP, KD, **FREE)
+    q, qd = measured(3)
+    c.step(0.0, q, qd)
+    qdes, qddes, qdddes = FOURIER.sample(0.0)
+    close(c.last_parts["feedforward"], MODEL.inverse_dynamics(qdes, qddes, qdddes))
+    close(c.last_parts["feedback"], KP * (qdes - q) + KD * (qddes - qd))
+    # VS: the switching part is Υ sign(ė), sign(0) = 0; the rest is PD+'s.
+    ups = np.full(N, 50.0)
+    vs = zerog.VariableStructure(MODEL, hold, KP, KD, ups, **FREE)
+    pd = zerog.PdPlus(MODEL, hold, KP, KD, **FREE)
+    q, qd = Q0 + 0.01, np.array([0.1, -0.1, 0.0, 0.2, -0.2, 0.0])
+    vs.step(0.0, q, qd)
+    pd.step(0.0, q, qd)
+    np.testing.assert_array_equal(vs.last_parts["switching"], ups * np.sign(-qd))
+    np.testing.assert_array_equal(vs.last_parts["feedback"], pd.last_parts["feedback"])
+    # Cascade, first step (the filtered derivative starts at 0): K_P* (q̇_d + K_p e + K_d ė − q̇).
+    cascade = zerog.CascadedPdPlus(MODEL, hold, 15.0, 0.05, KD, 0.1 * KD, derivative_filter_time=2e-3, **FREE)
+    cascade.step(0.0, q, qd)
+    close(cascade.last_parts["feedback"], KD * (15.0 * (Q0 - q) + 0.05 * (0 - qd) - qd))
+    close(cascade.last_parts["feedforward"], MODEL.gravity_torque(Q0))
+    np.testing.assert_array_equal(cascade.last_parts["switching"], z)
+    # Computed torque: M̂(q)(K_P e + K_D ė) and the model at the measured state.
+    ct = zerog.ComputedTorque(MODEL, FOURIER, 900.0, 60.0, **FREE)
+    q, qd = measured(5)
+    ct.step(0.0, q, qd)
+    close(ct.last_parts["feedback"], MODEL.mass_matrix(q) @ (60.0 * (qddes - qd) + 900.0 * (qdes - q)))
+    close(ct.last_parts["feedforward"], MODEL.rnea(q, qd, qdddes) + MODEL.friction_torque(qddes))
+
+
+def test_last_parts_are_nan_when_the_law_did_not_run():
+    c = zerog.VariableStructure(MODEL, FOURIER, KP, KD, 50.0, **FREE)
+    assert all(np.isnan(v).all() and v.shape == (N,) for v in c.last_parts.values()), "no step yet"
+    c.step(0.0, Q0, np.zeros(N))
+    assert not any(np.isnan(v).any() for v in c.last_parts.values())
+    c.step(0.001, Q0, np.full(N, math.nan))
+    assert all(np.isnan(v).all() for v in c.last_parts.values()), "faulted: the command is the fault torque"
+    c.reset()
+    assert all(np.isnan(v).all() for v in c.last_parts.values()), "reset: no step since"
+
+
+def test_last_parts_go_into_a_record(tmp_path):
+    c = zerog.VariableStructure(MODEL, FOURIER, KP, KD, 50.0, torque_limit=LIMIT)
+    path = tmp_path / "run.mcap"
+    with zerog.RecordWriter(path, zerog.RunMetadata.for_model(MODEL, controller="vs")) as w:
+        for k in range(5):
+            q, qd = measured(k)
+            tau = c.step(k * 1e-3, q, qd)
+            w.write_command(k * 1e-3, tau, **c.last_parts, saturated=c.status.saturated)
+    command = zerog.read_record(path).command
+    np.testing.assert_array_equal(command.switching[-1], c.last_parts["switching"])
+    assert not np.isnan(command.feedforward).any() and command.saturated.any()

@@ -22,7 +22,6 @@ while any modelling disagreement (a frame, an inertia, the armature) shows at 1e
 
 import importlib.util
 import sys
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
@@ -30,6 +29,7 @@ import numpy as np
 import pytest
 
 import zerog
+from zerog.mujoco import plant_urdf
 
 REPO = Path(__file__).resolve().parents[2]
 TOL = 1e-9
@@ -50,24 +50,6 @@ def urdf_path(spec):
     return REPO / spec["path"]
 
 
-def mujoco_urdf(path):
-    """The URDF without what MuJoCo would add besides rigid-body dynamics."""
-    root = ET.parse(path).getroot()
-    for link in root.findall("link"):
-        for tag in ("visual", "collision"):
-            for element in link.findall(tag):
-                link.remove(element)
-    for joint in root.findall("joint"):
-        for element in joint.findall("dynamics"):
-            joint.remove(element)
-    for tag in ("transmission", "gazebo"):
-        for element in root.findall(tag):
-            root.remove(element)
-    # balanceinertia off: MuJoCo must take the URDF's inertias as they are.
-    ET.SubElement(ET.SubElement(root, "mujoco"), "compiler", {"discardvisual": "true", "balanceinertia": "false"})
-    return ET.tostring(root, encoding="unicode")
-
-
 @pytest.fixture(scope="module", params=[s["robot"] for s in oracle.ROBOTS])
 def arm(request):
     spec = next(s for s in oracle.ROBOTS if s["robot"] == request.param)
@@ -75,7 +57,8 @@ def arm(request):
     # The chain the Pinocchio oracle uses: URDF root to the spec's tip.
     base = oracle.parse_urdf(path)["root"]
     model = zerog.Model.from_urdf(path, base=base, tip=spec["tip"])
-    mj = mujoco.MjModel.from_xml_string(mujoco_urdf(path))
+    # The bench plant's URDF without a payload: geometry, <dynamics>, transmissions dropped.
+    mj = mujoco.MjModel.from_xml_string(plant_urdf(Path(path).read_text()))
     mj.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
     return spec, model, mj
 

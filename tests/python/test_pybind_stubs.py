@@ -28,6 +28,9 @@ tau: np.ndarray = model.rnea(q, q, q)
 M = model.mass_matrix(np.zeros((10, model.dof)))
 c = zerog.PdPlus(model, zerog.Hold(q), 100.0, 10.0, mode="space")
 u = c.step(0.0, q, q)
+feedback: np.ndarray = c.last_parts["feedback"]
+with zerog.RecordWriter("run.mcap", zerog.RunMetadata.for_model(model)) as w:
+    w.write_command(0.0, u, **c.last_parts)  # the parts' keys are write_command's keywords
 record: zerog.Record = zerog.read_record("run.mcap")
 """
 

@@ -19,6 +19,7 @@ use crate::error::{ConfigError, all_gains, finite_non_negative, finite_positive}
 use crate::model_feedforward::ModelFeedforward;
 use crate::pd::TrackingError;
 use crate::reference::ReferenceSample;
+use crate::torque_parts::TorqueParts;
 
 /// Whether the outer loop adds the desired velocity to its velocity reference.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -149,9 +150,16 @@ impl<T: Real, const N: usize> VelocityLoop<T, N> {
         qd: &SVector<T, N>,
         period: T,
     ) -> SVector<T, N> {
-        let x = velocity_reference - qd;
-        let dx = self.derivative.update(&x, period);
-        self.kp.component_mul(&x) + self.kd.component_mul(&dx)
+        self.derivative.update(&(velocity_reference - qd), period);
+        self.last_torque()
+    }
+
+    /// The torque of the last [`torque`](Self::torque) call (zero before the first and after
+    /// [`reset`](Self::reset)), from the filter's state: its last input `x` and output.
+    #[inline(always)]
+    pub fn last_torque(&self) -> SVector<T, N> {
+        self.kp.component_mul(self.derivative.last_input())
+            + self.kd.component_mul(self.derivative.output())
     }
 
     /// Forgets the derivative filter's state.
@@ -160,7 +168,10 @@ impl<T: Real, const N: usize> VelocityLoop<T, N> {
     }
 }
 
-/// The cascaded PD+ control law: feedforward plus inner(outer(e, ė)).
+/// The cascaded PD+ control law: feedforward plus inner(outer(e, ė)). Its [`TorqueParts`]:
+/// feedforward `τ_dynamic(q_d, q̇_d, q̈_d)` as PD+'s, feedback the inner loop's torque
+/// `K_P* x + K_D* ẋ` on `x = v_ref − q̇` (so both loops' feedback, and with
+/// [`VelocityFeedforward::Desired`] the `K_P* ė` that `q̇_d` in `v_ref` brings), switching zero.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CascadeLaw<T: Real, const N: usize> {
     outer: PositionLoop<T, N>,
@@ -211,6 +222,23 @@ impl<T: Real, const N: usize> ControlLaw<T, N> for CascadeLaw<T, N> {
         let error = TrackingError::new(desired, q, qd);
         let velocity_reference = self.outer.velocity_reference(&error, &desired.qd);
         model.feedforward(desired) + self.inner.torque(&velocity_reference, qd, period)
+    }
+
+    /// The inner loop's part is read from its filter, which the last `torque` call left at
+    /// that call's `x` and `ẋ`: `q` and `qd` are not needed again.
+    #[inline(always)]
+    fn parts(
+        &self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        _q: &SVector<T, N>,
+        _qd: &SVector<T, N>,
+    ) -> TorqueParts<T, N> {
+        TorqueParts {
+            feedforward: model.feedforward(desired),
+            feedback: self.inner.last_torque(),
+            switching: SVector::zeros(),
+        }
     }
 
     fn reset(&mut self) {

@@ -11,6 +11,7 @@ use crate::error::{ConfigError, all_gains, finite_non_negative, finite_positive}
 use crate::model_feedforward::ModelFeedforward;
 use crate::pd::TrackingError;
 use crate::reference::ReferenceSample;
+use crate::torque_parts::TorqueParts;
 
 /// Computed-torque gains, in acceleration units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,7 +35,13 @@ impl<T: Real, const N: usize> ComputedTorqueGains<T, N> {
     }
 }
 
-/// The computed-torque control law.
+/// The computed-torque control law. Its [`TorqueParts`]: feedback `M̂(q)(K_P e + K_D ė)`, the
+/// model's inertia on the feedback acceleration; feedforward the rest of the torque,
+/// `M̂(q) q̈_d + Ĉ(q, q̇) q̇ [+ Ĝ(q)] + friction(q̇_d)` (the model at the measured state, so not
+/// a pure feedforward), taken as torque − feedback; switching zero. The law computes its torque
+/// by one RNEA on the summed acceleration, not as these two products, so the parts' total
+/// differs from the torque by that subtraction's rounding and the sum's: at most one ulp of
+/// the larger of the torque and the feedforward.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ComputedTorqueLaw<T: Real, const N: usize> {
     gains: ComputedTorqueGains<T, N>,
@@ -55,6 +62,25 @@ impl<T: Real, const N: usize> ComputedTorqueLaw<T, N> {
     pub fn gains(&self) -> &ComputedTorqueGains<T, N> {
         &self.gains
     }
+
+    /// The torque, and the feedback acceleration `K_D ė + K_P e` [rad/s²] summed into it.
+    #[inline(always)]
+    fn torque_and_feedback_acceleration(
+        &self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> (SVector<T, N>, SVector<T, N>) {
+        let error = TrackingError::new(desired, q, qd);
+        let damping = self.gains.kd.component_mul(&error.velocity);
+        let stiffness = self.gains.kp.component_mul(&error.position);
+        // Summed from q̈_d, as this law always has: grouping the feedback first would change
+        // the command's last bits.
+        let acceleration = desired.qdd + damping + stiffness;
+        let torque = model.computed_torque(q, qd, &acceleration, &desired.qd);
+        (torque, damping + stiffness)
+    }
 }
 
 impl<T: Real, const N: usize> ControlLaw<T, N> for ComputedTorqueLaw<T, N> {
@@ -67,10 +93,24 @@ impl<T: Real, const N: usize> ControlLaw<T, N> for ComputedTorqueLaw<T, N> {
         qd: &SVector<T, N>,
         _period: T,
     ) -> SVector<T, N> {
-        let error = TrackingError::new(desired, q, qd);
-        let acceleration = desired.qdd
-            + self.gains.kd.component_mul(&error.velocity)
-            + self.gains.kp.component_mul(&error.position);
-        model.computed_torque(q, qd, &acceleration, &desired.qd)
+        // The feedback acceleration is for `parts`; unused here, the optimiser drops it.
+        self.torque_and_feedback_acceleration(model, desired, q, qd)
+            .0
+    }
+
+    fn parts(
+        &self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> TorqueParts<T, N> {
+        let (torque, acceleration) = self.torque_and_feedback_acceleration(model, desired, q, qd);
+        let feedback = model.inertia_torque(q, &acceleration);
+        TorqueParts {
+            feedforward: torque - feedback,
+            feedback,
+            switching: SVector::zeros(),
+        }
     }
 }

@@ -11,6 +11,7 @@ use crate::model_feedforward::{GravityMode, ModelFeedforward};
 use crate::reference::{Reference, ReferenceSample};
 use crate::safety::{SafetyConfig, SafetyStage};
 use crate::status::{Fault, JointMask, Status};
+use crate::torque_parts::TorqueParts;
 
 /// The torque-producing part of a controller: PD+, VS, cascaded PD+ or computed torque.
 pub trait ControlLaw<T: Real, const N: usize> {
@@ -24,6 +25,18 @@ pub trait ControlLaw<T: Real, const N: usize> {
         qd: &SVector<T, N>,
         period: T,
     ) -> SVector<T, N>;
+
+    /// The parts of the torque that the last call of [`torque`](Self::torque) returned, given
+    /// the same `model`, `desired`, `q` and `qd` as that call: recomputed by the same
+    /// arithmetic (a law with state, the cascade's filter, reads the state the call left), so
+    /// the servo step keeps only its inputs. Off the servo path: it may cost as much as a step.
+    fn parts(
+        &self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> TorqueParts<T, N>;
 
     /// Forgets internal state (filters), as after construction.
     fn reset(&mut self) {}
@@ -52,6 +65,10 @@ pub struct Controller<T: Real, const N: usize, R, L> {
     safety: SafetyStage<T, N>,
     clock: Clock<T>,
     desired: ReferenceSample<T, N>,
+    /// The last step's measured `q` and `q̇`, for [`last_parts`](Self::last_parts): 2N
+    /// stores per step, where keeping the three parts would take 3N and more of the C ABI's
+    /// fixed controller storage.
+    measured: [SVector<T, N>; 2],
 }
 
 impl<T, const N: usize, R, L> Controller<T, N, R, L>
@@ -81,6 +98,7 @@ where
             safety,
             clock: Clock::new(T::zero()),
             desired,
+            measured: [SVector::zeros(); 2],
         })
     }
 
@@ -112,6 +130,7 @@ where
         }
         let t = self.clock.tick(period);
         self.desired = self.reference.sample(t);
+        self.measured = [*q, *qd];
         let torque = self
             .law
             .torque(&mut self.model, &self.desired, q, qd, period);
@@ -155,6 +174,26 @@ where
     /// The last torque commanded.
     pub fn last_torque(&self) -> &SVector<T, N> {
         self.safety.last_torque()
+    }
+
+    /// The parts of the last step's control-law torque (before saturation and rate limit; the
+    /// command is [`last_torque`](Self::last_torque), what was clipped is in the step's
+    /// [`Status`]). `None` when no step has run the law since construction or
+    /// [`reset`](Self::reset), and while a fault is latched (the command is then the fault
+    /// torque, made of no parts).
+    ///
+    /// Recomputed from the last reference sample and measurement ([`ControlLaw::parts`]), so
+    /// it costs about one step (computed torque: plus a mass matrix) and is for logging, not
+    /// for the servo interrupt. `&mut` because it runs in the controller's model workspace.
+    pub fn last_parts(&mut self) -> Option<TorqueParts<T, N>> {
+        // Without a fault, a last command exists exactly when a step since construction or
+        // reset ran the law and the safety stage (a faulted step latches, and only reset
+        // clears both).
+        if self.safety.fault().is_some() || !self.safety.has_last_torque() {
+            return None;
+        }
+        let [q, qd] = &self.measured;
+        Some(self.law.parts(&mut self.model, &self.desired, q, qd))
     }
 
     /// The reference.

@@ -40,6 +40,11 @@ impl<T: Real, const N: usize> FilteredDerivative<T, N> {
         &self.output
     }
 
+    /// The last input (zero before the first and after [`reset`](Self::reset)).
+    pub fn last_input(&self) -> &SVector<T, N> {
+        &self.previous_input
+    }
+
     /// Feeds `input` at `period` \[s\] (`> 0`) after the previous one and returns
     /// `y_k = (τ_f y_{k−1} + x_k − x_{k−1}) / (τ_f + h)`.
     #[inline(always)]

@@ -16,7 +16,8 @@
 //! [`GravityMode::Space`] (gravity term removed, eq. 37), behind the same [`SafetyStage`]
 //! (torque saturation, optional torque-rate limit, latched faults with a configurable
 //! [`FaultTorque`]). References: [`FourierTrajectory`] (eq. 10, corrected), [`QuinticMove`],
-//! [`Hold`].
+//! [`Hold`]. For logs, [`Controller::last_parts`] splits the last step's torque into its
+//! [`TorqueParts`] (feedforward, feedback, switching), recomputed off the servo path.
 //!
 //! ## Gains for the default robot (KUKA KR210)
 //!
@@ -68,6 +69,7 @@ mod reference;
 mod safety;
 mod status;
 mod switching_gain;
+mod torque_parts;
 mod variable_structure;
 
 pub use cascade::{
@@ -89,4 +91,5 @@ pub use reference::{Reference, ReferenceSample};
 pub use safety::{FaultTorque, SafetyConfig, SafetyStage};
 pub use status::{Fault, JointMask, Status};
 pub use switching_gain::{SwitchingBound, switching_gain_bound};
+pub use torque_parts::TorqueParts;
 pub use variable_structure::{SwitchingGains, VariableStructure, VariableStructureLaw};

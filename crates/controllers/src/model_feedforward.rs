@@ -3,7 +3,7 @@
 //! model term of computed torque. One struct so every controller shares the same RNEA path.
 
 use zerog_dynamics::nalgebra::SVector;
-use zerog_dynamics::{Model, Real, Workspace, friction_torque, rnea};
+use zerog_dynamics::{Model, Real, Workspace, friction_torque, mass_matrix, rnea};
 
 use crate::reference::ReferenceSample;
 
@@ -81,5 +81,15 @@ impl<T: Real, const N: usize> ModelFeedforward<T, N> {
     ) -> SVector<T, N> {
         rnea(&self.model, &mut self.workspace, q, qd, acceleration)
             + friction_torque(&self.model, desired_velocity)
+    }
+
+    /// `M̂(q) a`, the estimated inertia's torque for acceleration `a` alone, by one CRBA (the
+    /// computed-torque law's feedback part).
+    pub fn inertia_torque(
+        &mut self,
+        q: &SVector<T, N>,
+        acceleration: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        mass_matrix(&self.model, &mut self.workspace, q) * acceleration
     }
 }

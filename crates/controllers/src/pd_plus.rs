@@ -10,8 +10,10 @@ use crate::error::ConfigError;
 use crate::model_feedforward::ModelFeedforward;
 use crate::pd::{PdGains, TrackingError};
 use crate::reference::ReferenceSample;
+use crate::torque_parts::TorqueParts;
 
-/// The PD+ control law `τ = τ_dynamic(q_d, q̇_d, q̈_d) + K_P e + K_D ė`.
+/// The PD+ control law `τ = τ_dynamic(q_d, q̇_d, q̈_d) + K_P e + K_D ė`. Its
+/// [`TorqueParts`]: feedforward `τ_dynamic`, feedback `K_P e + K_D ė`, switching zero.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PdPlusLaw<T: Real, const N: usize> {
     gains: PdGains<T, N>,
@@ -43,7 +45,24 @@ impl<T: Real, const N: usize> ControlLaw<T, N> for PdPlusLaw<T, N> {
         qd: &SVector<T, N>,
         _period: T,
     ) -> SVector<T, N> {
+        let parts = self.parts(model, desired, q, qd);
+        // Not `total()`: adding PD+'s zero switching term would only cost N additions.
+        parts.feedforward + parts.feedback
+    }
+
+    #[inline(always)]
+    fn parts(
+        &self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> TorqueParts<T, N> {
         let error = TrackingError::new(desired, q, qd);
-        model.feedforward(desired) + self.gains.torque(&error)
+        TorqueParts {
+            feedforward: model.feedforward(desired),
+            feedback: self.gains.torque(&error),
+            switching: SVector::zeros(),
+        }
     }
 }

@@ -90,6 +90,12 @@ impl<T: Real, const N: usize> SafetyStage<T, N> {
         &self.last_torque
     }
 
+    /// `true` once a command went through [`limit`](Self::limit) since construction or
+    /// [`reset`](Self::reset).
+    pub(crate) fn has_last_torque(&self) -> bool {
+        self.has_last_torque
+    }
+
     /// Clears the fault and forgets the last command (the next command is not rate-limited).
     pub fn reset(&mut self) {
         self.fault = None;

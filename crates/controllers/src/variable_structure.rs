@@ -12,6 +12,7 @@ use crate::error::{ConfigError, all_finite, all_gains, finite_non_negative, fini
 use crate::model_feedforward::ModelFeedforward;
 use crate::pd::{PdGains, TrackingError};
 use crate::reference::ReferenceSample;
+use crate::torque_parts::TorqueParts;
 
 /// The switching term's gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,7 +82,9 @@ impl<T: Real, const N: usize> SwitchingGains<T, N> {
     }
 }
 
-/// The VS control law `τ = τ_dynamic(q_d, q̇_d, q̈_d) + K_P e + K_D ė + Υ sign(ė)`.
+/// The VS control law `τ = τ_dynamic(q_d, q̇_d, q̈_d) + K_P e + K_D ė + Υ sign(ė)`. Its
+/// [`TorqueParts`]: feedforward `τ_dynamic`, feedback `K_P e + K_D ė`, switching `Υ sign(ė)`
+/// (or `Υ sat(ė/φ)`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VariableStructureLaw<T: Real, const N: usize> {
     pd: PdGains<T, N>,
@@ -120,8 +123,23 @@ impl<T: Real, const N: usize> ControlLaw<T, N> for VariableStructureLaw<T, N> {
         qd: &SVector<T, N>,
         _period: T,
     ) -> SVector<T, N> {
+        self.parts(model, desired, q, qd).total()
+    }
+
+    #[inline(always)]
+    fn parts(
+        &self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> TorqueParts<T, N> {
         let error = TrackingError::new(desired, q, qd);
-        model.feedforward(desired) + self.pd.torque(&error) + self.switching.torque(&error.velocity)
+        TorqueParts {
+            feedforward: model.feedforward(desired),
+            feedback: self.pd.torque(&error),
+            switching: self.switching.torque(&error.velocity),
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! The joint controllers from Python: `PdPlus`, `VariableStructure`, `CascadedPdPlus`,
 //! `ComputedTorque`, each a subclass of `Controller`, whose `step(t, q, qd)` returns the torque
-//! of the Rust servo step (and `step_into` writes it into an array).
+//! of the Rust servo step (and `step_into` writes it into an array); `last_parts` splits the
+//! last step's torque into its feedforward, feedback and switching parts.
 //!
 //! Python gives the time `t` of each step; the servo step takes the measured period, so the
 //! binding passes `t − t_previous` (the first step after construction or `reset` starts the
@@ -14,7 +15,7 @@ use pyo3::types::{PyDict, PyTuple};
 use zerog_controllers::{
     CascadeGains, CascadeLaw, ComputedTorqueGains, ComputedTorqueLaw, ControlLaw, Controller,
     Fault, FaultTorque, GravityMode, ModelFeedforward, PdGains, PdPlusLaw, ReferenceSample,
-    SafetyConfig, Status, SwitchingGains, VariableStructureLaw, VelocityFeedforward,
+    SafetyConfig, Status, SwitchingGains, TorqueParts, VariableStructureLaw, VelocityFeedforward,
 };
 use zerog_dynamics::Model;
 use zerog_dynamics::nalgebra::SVector;
@@ -76,6 +77,21 @@ impl<const N: usize> ControlLaw<f64, N> for AnyLaw<N> {
             AnyLaw::VariableStructure(l) => l.torque(model, desired, q, qd, period),
             AnyLaw::Cascade(l) => l.torque(model, desired, q, qd, period),
             AnyLaw::ComputedTorque(l) => l.torque(model, desired, q, qd, period),
+        }
+    }
+
+    fn parts(
+        &self,
+        model: &mut ModelFeedforward<f64, N>,
+        desired: &ReferenceSample<f64, N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> TorqueParts<f64, N> {
+        match self {
+            AnyLaw::PdPlus(l) => l.parts(model, desired, q, qd),
+            AnyLaw::VariableStructure(l) => l.parts(model, desired, q, qd),
+            AnyLaw::Cascade(l) => l.parts(model, desired, q, qd),
+            AnyLaw::ComputedTorque(l) => l.parts(model, desired, q, qd),
         }
     }
 
@@ -146,6 +162,9 @@ trait AnyController: Send + Sync {
     /// `[q_d, q̇_d, q̈_d]` of the last step, concatenated.
     fn desired(&self) -> Vec<f64>;
     fn last_torque(&self) -> Vec<f64>;
+    /// `[feedforward, feedback, switching]` of the last step, concatenated; `None` when the
+    /// law did not run (no step yet, or faulted).
+    fn last_parts(&mut self) -> Option<Vec<f64>>;
 }
 
 impl<const N: usize> AnyController for Controller<f64, N, AnyReference<N>, AnyLaw<N>> {
@@ -180,6 +199,18 @@ impl<const N: usize> AnyController for Controller<f64, N, AnyReference<N>, AnyLa
 
     fn last_torque(&self) -> Vec<f64> {
         Controller::last_torque(self).as_slice().to_vec()
+    }
+
+    fn last_parts(&mut self) -> Option<Vec<f64>> {
+        let p = Controller::last_parts(self)?;
+        Some(
+            [
+                p.feedforward.as_slice(),
+                p.feedback.as_slice(),
+                p.switching.as_slice(),
+            ]
+            .concat(),
+        )
     }
 }
 
@@ -514,6 +545,25 @@ impl PyController {
     #[getter]
     fn last_torque<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.inner.last_torque())
+    }
+
+    /// The parts of the last step's torque before saturation, `{"feedforward", "feedback",
+    /// "switching"}` of shape (dof,) each, summing to that torque (exactly; computed torque to
+    /// within an ulp), named as the keyword arguments of `RecordWriter.write_command`. NaN when the last step did not run the control law
+    /// (none since construction or `reset`, or a fault latched): a record's mark for "not
+    /// recorded". Recomputed on each access, at about the cost of a step.
+    #[getter]
+    fn last_parts<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.dof;
+        let parts = self
+            .inner
+            .last_parts()
+            .unwrap_or_else(|| vec![f64::NAN; 3 * n]);
+        let d = PyDict::new(py);
+        for (k, name) in ["feedforward", "feedback", "switching"].iter().enumerate() {
+            d.set_item(*name, PyArray1::from_slice(py, &parts[k * n..(k + 1) * n]))?;
+        }
+        Ok(d)
     }
 
     /// The number of joints.

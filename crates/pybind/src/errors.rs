@@ -45,6 +45,12 @@ create_exception!(
 );
 create_exception!(
     zerog,
+    IdentifyError,
+    PyValueError,
+    "An experiment, option or limit that identification or excitation design cannot use."
+);
+create_exception!(
+    zerog,
     InternalError,
     PyRuntimeError,
     "A bug in zerog (a Rust panic caught at the Python boundary): please report it."
@@ -102,6 +108,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DynamicsError", py.get_type::<DynamicsError>())?;
     m.add("RecordError", py.get_type::<RecordError>())?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("IdentifyError", py.get_type::<IdentifyError>())?;
     m.add("InternalError", py.get_type::<InternalError>())?;
     Ok(())
 }

@@ -1,5 +1,5 @@
 //! `zerog._native`, the compiled core of the `zerog` Python package: the dynamics model over
-//! numpy arrays, experiment records and the controllers. The pure-Python package `zerog`
+//! numpy arrays, experiment records, identification and the controllers. The pure-Python package `zerog`
 //! re-exports it with type stubs (`python/zerog`).
 //!
 //! Conventions at the boundary: arrays in are float64 (others converted, non-numbers refused),
@@ -11,6 +11,7 @@ mod arrays;
 mod controllers;
 mod dispatch;
 mod errors;
+mod identify;
 mod model;
 mod records;
 mod references;
@@ -21,6 +22,7 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_DOF", dispatch::MAX_DOF)?;
+    m.add("DEFAULT_ROBOT_URDF", zerog_dynamics::DEFAULT_ROBOT_URDF)?;
     m.add("PARAMETER_NAMES", zerog_dynamics::PARAMETER_NAMES.to_vec())?;
     errors::register(m)?;
     m.add_class::<model::PyModel>()?;
@@ -36,6 +38,16 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::PyVariableStructure>()?;
     m.add_class::<controllers::PyCascadedPdPlus>()?;
     m.add_class::<controllers::PyComputedTorque>()?;
+    m.add_class::<identify::PyExperiment>()?;
+    m.add_class::<identify::PyIdentification>()?;
+    m.add_class::<identify::PyEstimate>()?;
+    m.add_class::<identify::PyConsistentEstimate>()?;
+    m.add_class::<identify::PyPredictionErrors>()?;
+    m.add_class::<identify::PyExcitationDesign>()?;
+    m.add_function(wrap_pyfunction!(identify::identify, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::design_excitation_trajectory, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::physical_consistency_report, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::excitation_limits, m)?)?;
     m.add_function(wrap_pyfunction!(records::read_record, m)?)?;
     m.add_function(wrap_pyfunction!(records::write_record, m)?)?;
     m.add_function(wrap_pyfunction!(records::read_csv, m)?)?;

@@ -234,7 +234,7 @@ impl PyReference {
     }
 }
 
-fn fourier(
+pub(crate) fn fourier(
     fundamental: f64,
     offset: &Bound<'_, PyAny>,
     a: &Bound<'_, PyAny>,

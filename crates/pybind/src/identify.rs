@@ -1,0 +1,1062 @@
+//! The identification pipeline from Python (`zerog-identify`): experiments, least-squares and
+//! physically consistent estimates, validation on held-out data, and optimised excitation.
+//!
+//! Every long computation runs without the GIL. Results are small frozen objects whose
+//! attributes are numpy arrays, lists and floats, with a `repr` that says what they hold.
+
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use zerog_dynamics::Model;
+use zerog_identify::{
+    BaseParameterOptions, ConditionObjective, ConsistentOptions, CsvColumns, DriveTerms,
+    ExcitationLimits, ExcitationOptions, ExperimentRecord, Identification, IdentificationOptions,
+    IdentifyError as RustIdentifyError, LeastSquaresEstimate, ParameterLayout, Processing,
+    SplitMix64, design_excitation, physical_consistency, physically_consistent_estimate,
+    prediction_errors, process_experiment, random_feasible_coefficients,
+    structural_base_parameters,
+};
+
+use crate::arrays::{input, shape_str};
+use crate::dispatch::{AnyModel, with_dof};
+use crate::errors::{IdentifyError, guard};
+use crate::model::PyModel;
+use crate::references::{PyFourierTrajectory, fourier};
+
+pub(crate) fn identify_error(e: RustIdentifyError) -> PyErr {
+    match &e {
+        RustIdentifyError::Io { message, .. } if message.contains("not found") => {
+            PyFileNotFoundError::new_err(e.to_string())
+        }
+        RustIdentifyError::Io { .. } => PyOSError::new_err(e.to_string()),
+        _ => IdentifyError::new_err(e.to_string()),
+    }
+}
+
+/// The compiled `Model<f64, N>` inside a Python model (`N` is its joint count).
+fn compiled<const N: usize>(model: &dyn AnyModel) -> &Model<f64, N> {
+    model
+        .as_any()
+        .downcast_ref::<Model<f64, N>>()
+        .expect("the dispatch picked N = dof")
+}
+
+/// A `(T, dof)` signal argument, returned joint by joint (`[j][k]`).
+fn signal(obj: &Bound<'_, PyAny>, name: &'static str, rows: usize) -> PyResult<Vec<Vec<f64>>> {
+    let a = input(obj, name)?;
+    match *a.shape() {
+        [t, n] if t == rows && n >= 1 => {
+            let v = a.values();
+            Ok((0..n)
+                .map(|j| (0..t).map(|k| v[k * n + j]).collect())
+                .collect())
+        }
+        _ => Err(PyValueError::new_err(format!(
+            "{name}: expected shape ({rows}, dof) like time, got {}",
+            shape_str(a.shape())
+        ))),
+    }
+}
+
+/// Joint-by-joint signals as a `(T, dof)` array.
+fn by_sample<'py>(py: Python<'py>, joints: &[Vec<f64>]) -> Bound<'py, PyArray2<f64>> {
+    let t = joints.first().map_or(0, Vec::len);
+    let rows: Vec<Vec<f64>> = (0..t)
+        .map(|k| joints.iter().map(|j| j[k]).collect())
+        .collect();
+    PyArray2::from_vec2(py, &rows).expect("rows of equal length")
+}
+
+fn array<'py>(py: Python<'py>, v: &[f64]) -> Py<PyArray1<f64>> {
+    PyArray1::from_slice(py, v).unbind()
+}
+
+/// An identification experiment: sample times and joint positions, and where measured the
+/// velocities, accelerations and torques; checked once when built (finite values, increasing
+/// time, every signal as long as `time`).
+#[pyclass(module = "zerog", name = "Experiment", frozen)]
+pub struct PyExperiment {
+    record: ExperimentRecord,
+}
+
+#[pymethods]
+impl PyExperiment {
+    /// `time` of shape (T,) [s]; `q`, and `tau`, `qd`, `qdd` where given, of shape (T, dof).
+    #[new]
+    #[pyo3(signature = (time, q, tau=None, qd=None, qdd=None))]
+    fn new(
+        time: &Bound<'_, PyAny>,
+        q: &Bound<'_, PyAny>,
+        tau: Option<&Bound<'_, PyAny>>,
+        qd: Option<&Bound<'_, PyAny>>,
+        qdd: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let t = input(time, "time")?;
+            if t.shape().len() != 1 {
+                return Err(PyValueError::new_err(format!(
+                    "time: expected shape (T,), got {}",
+                    shape_str(t.shape())
+                )));
+            }
+            let rows = t.shape()[0];
+            let q = signal(q, "q", rows)?;
+            let dof = q.len();
+            let mut record =
+                ExperimentRecord::new(t.values().to_vec(), q).map_err(identify_error)?;
+            let mut add = |obj: Option<&Bound<'_, PyAny>>,
+                           name: &'static str,
+                           with: fn(
+                ExperimentRecord,
+                Vec<Vec<f64>>,
+            ) -> Result<ExperimentRecord, RustIdentifyError>|
+             -> PyResult<()> {
+                if let Some(obj) = obj {
+                    let s = signal(obj, name, rows)?;
+                    if s.len() != dof {
+                        return Err(PyValueError::new_err(format!(
+                            "{name}: expected shape ({rows}, {dof}) like q, got ({rows}, {})",
+                            s.len()
+                        )));
+                    }
+                    record = with(record.clone(), s).map_err(identify_error)?;
+                }
+                Ok(())
+            };
+            add(tau, "tau", ExperimentRecord::with_torques)?;
+            add(qd, "qd", ExperimentRecord::with_velocities)?;
+            add(qdd, "qdd", ExperimentRecord::with_accelerations)?;
+            Ok(Self { record })
+        })
+    }
+
+    /// The measured joint state of a zerog run record (MCAP, or CSV for a `.csv` path).
+    #[staticmethod]
+    fn from_record(path: PathBuf) -> PyResult<Self> {
+        guard(|| {
+            if !path.exists() {
+                return Err(PyFileNotFoundError::new_err(format!(
+                    "record file {:?} does not exist",
+                    path.display().to_string()
+                )));
+            }
+            let record = ExperimentRecord::from_run_file(&path).map_err(identify_error)?;
+            Ok(Self { record })
+        })
+    }
+
+    /// A CSV log with a header row: the columns named for each signal, and either a time
+    /// column or a sample period.
+    #[staticmethod]
+    #[pyo3(signature = (path, q, tau=Vec::new(), qd=Vec::new(), qdd=Vec::new(), time=None, sample_period=None))]
+    fn from_csv(
+        path: PathBuf,
+        q: Vec<String>,
+        tau: Vec<String>,
+        qd: Vec<String>,
+        qdd: Vec<String>,
+        time: Option<String>,
+        sample_period: Option<f64>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            if !path.exists() {
+                return Err(PyFileNotFoundError::new_err(format!(
+                    "CSV file {:?} does not exist",
+                    path.display().to_string()
+                )));
+            }
+            let columns = CsvColumns {
+                time,
+                sample_period,
+                q,
+                qd,
+                qdd,
+                tau,
+            };
+            let record = ExperimentRecord::from_csv(&path, &columns).map_err(identify_error)?;
+            Ok(Self { record })
+        })
+    }
+
+    /// Samples `start..stop` (Python slice semantics without steps or negative indices).
+    fn slice(&self, start: usize, stop: usize) -> PyResult<Self> {
+        guard(|| {
+            if start >= stop || stop > self.record.len() {
+                return Err(PyValueError::new_err(format!(
+                    "slice: expected 0 <= start < stop <= {}, got {start}..{stop}",
+                    self.record.len()
+                )));
+            }
+            let record = self.record.slice(start..stop).map_err(identify_error)?;
+            Ok(Self { record })
+        })
+    }
+
+    #[getter]
+    fn dof(&self) -> usize {
+        self.record.dof()
+    }
+
+    #[getter]
+    fn time<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.record.time())
+    }
+
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        by_sample(py, self.record.q())
+    }
+
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.record.qd().map(|s| by_sample(py, s))
+    }
+
+    #[getter]
+    fn qdd<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.record.qdd().map(|s| by_sample(py, s))
+    }
+
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.record.tau().map(|s| by_sample(py, s))
+    }
+
+    fn __len__(&self) -> usize {
+        self.record.len()
+    }
+
+    fn __repr__(&self) -> String {
+        let t = self.record.time();
+        let measured: Vec<&str> = [
+            ("qd", self.record.qd().is_some()),
+            ("qdd", self.record.qdd().is_some()),
+            ("tau", self.record.tau().is_some()),
+        ]
+        .iter()
+        .filter(|(_, m)| *m)
+        .map(|(n, _)| *n)
+        .collect();
+        format!(
+            "Experiment({} samples of {} joints over {:.3} s, q{})",
+            t.len(),
+            self.record.dof(),
+            t[t.len() - 1] - t[0],
+            measured
+                .iter()
+                .map(|n| format!(", {n}"))
+                .collect::<String>()
+        )
+    }
+}
+
+/// A least-squares estimate of the base parameters.
+#[pyclass(module = "zerog", name = "Estimate", frozen, get_all)]
+pub struct PyEstimate {
+    /// The base parameter values, in the order of `Identification.expressions`.
+    values: Py<PyArray1<f64>>,
+    /// Their standard deviations.
+    standard_deviation: Py<PyArray1<f64>>,
+    /// `%σ`: 100 σ / |value|.
+    relative_std_percent: Py<PyArray1<f64>>,
+    /// The full parameter vector (13 per link, then drive terms) with these base values and
+    /// the dependent parameters zero: it predicts the same torques.
+    full_vector: Py<PyArray1<f64>>,
+    /// Per joint, the weight its equations had (1 for OLS).
+    joint_weights: Py<PyArray1<f64>>,
+    /// Per joint, the RMS residual [N m].
+    joint_residual_rms: Py<PyArray1<f64>>,
+    /// `‖τ − W1 π̂‖ / ‖τ‖`.
+    relative_residual: f64,
+    /// The condition number of the (weighted) base regressor.
+    condition_number: f64,
+    kind: &'static str,
+}
+
+impl PyEstimate {
+    fn new(
+        py: Python<'_>,
+        kind: &'static str,
+        e: &LeastSquaresEstimate,
+        id: &Identification,
+    ) -> Self {
+        Self {
+            values: array(py, &e.values),
+            standard_deviation: array(py, &e.standard_deviation),
+            relative_std_percent: array(py, &e.relative_std_percent),
+            full_vector: array(py, &e.full_vector(&id.base)),
+            joint_weights: array(py, &e.joint_weights),
+            joint_residual_rms: array(py, &e.joint_residual_rms),
+            relative_residual: e.relative_residual,
+            condition_number: e.condition_number,
+            kind,
+        }
+    }
+}
+
+#[pymethods]
+impl PyEstimate {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!(
+            "Estimate({}: {} base parameters, relative residual {:.4}, cond {:.1})",
+            self.kind,
+            self.values.bind(py).len(),
+            self.relative_residual,
+            self.condition_number
+        )
+    }
+}
+
+/// A physically consistent estimate: a complete model the controllers take directly.
+#[pyclass(module = "zerog", name = "ConsistentEstimate", frozen, get_all)]
+pub struct PyConsistentEstimate {
+    /// The prior model with the estimated inertias, armatures and friction.
+    model: Py<PyModel>,
+    /// Every estimated parameter (13 per link, then drive terms).
+    parameters: Py<PyArray1<f64>>,
+    /// Per link, the smallest eigenvalue of its pseudo-inertia (>= 0).
+    smallest_pseudo_inertia_eigenvalue: Py<PyArray1<f64>>,
+    /// `‖τ − W x‖ / ‖τ‖`.
+    relative_residual: f64,
+    /// Newton steps of the interior-point solver.
+    newton_steps: usize,
+    /// The duality gap bound reached, relative to `‖τ‖²`.
+    relative_gap: f64,
+}
+
+#[pymethods]
+impl PyConsistentEstimate {
+    fn __repr__(&self) -> String {
+        format!(
+            "ConsistentEstimate(relative residual {:.4}, {} Newton steps, gap {:.1e})",
+            self.relative_residual, self.newton_steps, self.relative_gap
+        )
+    }
+}
+
+/// Torque prediction errors on an experiment.
+#[pyclass(module = "zerog", name = "PredictionErrors", frozen, get_all)]
+pub struct PyPredictionErrors {
+    /// Per joint, the RMS of `τ − W x` [N m].
+    joint_rms: Py<PyArray1<f64>>,
+    /// Per joint, `‖e_j‖ / ‖τ_j‖`.
+    joint_relative: Py<PyArray1<f64>>,
+    /// `‖e‖ / ‖τ‖` over all joints.
+    global_relative: f64,
+}
+
+#[pymethods]
+impl PyPredictionErrors {
+    fn __repr__(&self) -> String {
+        format!(
+            "PredictionErrors(global relative error {:.4})",
+            self.global_relative
+        )
+    }
+}
+
+/// `(R, r)` of the compressed equations.
+type CompressedPair<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// One joint's `(measured, predicted)` torques.
+type TorquePair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// The processing options shared by `identify` and `Identification.validate`.
+fn processing(
+    position_filter: Option<(usize, f64)>,
+    border: usize,
+    decimation: usize,
+    decimation_filter_order: usize,
+    velocity_threshold: Option<Vec<f64>>,
+) -> Processing {
+    Processing {
+        position_filter,
+        border,
+        decimation,
+        decimation_filter_order,
+        velocity_threshold,
+        ..Processing::default()
+    }
+}
+
+/// The base parameters and least-squares estimates of one experiment, and what can be done
+/// with them: a physically consistent estimate, validation on held-out experiments.
+#[pyclass(module = "zerog", name = "Identification", frozen)]
+pub struct PyIdentification {
+    model: Box<dyn AnyModel>,
+    info: std::sync::Arc<crate::model::ChainInfo>,
+    layout: ParameterLayout,
+    processing: Processing,
+    result: Identification,
+}
+
+impl PyIdentification {
+    /// `parameters` as a full parameter vector of this identification's layout: a model's own
+    /// (drive terms zero), an array, `"ols"` / `"wls"`, or by default WLS (OLS when WLS was
+    /// not computed).
+    fn full_vector(&self, parameters: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
+        let n = self.layout.count();
+        let Some(parameters) = parameters else {
+            let best = self.result.wls.as_ref().unwrap_or(&self.result.ols);
+            return Ok(best.full_vector(&self.result.base));
+        };
+        if let Ok(kind) = parameters.extract::<String>() {
+            let estimate = match kind.as_str() {
+                "ols" => &self.result.ols,
+                "wls" => self.result.wls.as_ref().ok_or_else(|| {
+                    PyValueError::new_err("parameters: 'wls' was not computed (a zero residual)")
+                })?,
+                _ => {
+                    return Err(PyValueError::new_err(format!(
+                        "parameters: expected 'ols', 'wls', a Model or an array, got {kind:?}"
+                    )));
+                }
+            };
+            return Ok(estimate.full_vector(&self.result.base));
+        }
+        if let Ok(model) = parameters.cast::<PyModel>() {
+            let model = model.borrow();
+            if model.inner.dof() != self.model.dof() {
+                return Err(PyValueError::new_err(format!(
+                    "parameters: a model of {} joints, expected {}",
+                    model.inner.dof(),
+                    self.model.dof()
+                )));
+            }
+            let mut x = model.inner.parameters();
+            x.resize(n, 0.0);
+            return Ok(x);
+        }
+        let a = input(parameters, "parameters")?;
+        if a.shape() != [n] {
+            return Err(PyValueError::new_err(format!(
+                "parameters: expected shape ({n},), got {}",
+                shape_str(a.shape())
+            )));
+        }
+        a.check_finite()?;
+        Ok(a.values().to_vec())
+    }
+
+    /// `experiment` processed like the identification experiment.
+    fn process(
+        &self,
+        py: Python<'_>,
+        experiment: &PyExperiment,
+    ) -> PyResult<zerog_identify::IdentificationData> {
+        let dof = self.model.dof();
+        if experiment.record.dof() != dof {
+            return Err(PyValueError::new_err(format!(
+                "experiment: {} joints, expected {dof}",
+                experiment.record.dof()
+            )));
+        }
+        let (model, layout, processing) = (&*self.model, &self.layout, &self.processing);
+        let record = &experiment.record;
+        py.detach(|| {
+            with_dof!(dof, N => process_experiment(compiled::<N>(model), layout, record, processing),
+            _ => unreachable!("the model was compiled for {dof} joints"))
+        })
+        .map_err(identify_error)
+    }
+}
+
+#[pymethods]
+impl PyIdentification {
+    /// The numeric rank: the number of base parameters.
+    #[getter]
+    fn rank(&self) -> usize {
+        self.result.base.rank()
+    }
+
+    /// Each base parameter as an expression in the standard ones, e.g.
+    /// `"Izz1 + 1.0*Ia1 + 1.0*Iyy2"`.
+    #[getter]
+    fn expressions(&self) -> Vec<String> {
+        self.result.base.expressions()
+    }
+
+    /// The names of the full parameter vector's entries (`m1, mx1, …, fv6`, drive terms).
+    #[getter]
+    fn parameter_names(&self) -> Vec<String> {
+        self.layout.names()
+    }
+
+    /// Columns (0-based, full vector) chosen as independent.
+    #[getter]
+    fn independent(&self) -> Vec<usize> {
+        self.result.base.independent().to_vec()
+    }
+
+    /// Columns that are combinations of the independent ones.
+    #[getter]
+    fn dependent(&self) -> Vec<usize> {
+        self.result.base.dependent().to_vec()
+    }
+
+    /// Columns the experiment does not excite at all.
+    #[getter]
+    fn unexcited(&self) -> Vec<usize> {
+        self.result.base.unexcited().to_vec()
+    }
+
+    /// Equations (rows of W) after processing.
+    #[getter]
+    fn rows(&self) -> usize {
+        self.result.equations.rows()
+    }
+
+    /// The equations compressed by QR: `(R, r)` with `‖W x − τ‖² = ‖R x − r‖² + c` for every
+    /// full parameter vector `x` (`c` the part of `τ` no `x` reaches), `R` of shape
+    /// `(k, n)`, `k <= n + 1`: the data term of every estimate, whatever the number of samples.
+    fn compressed<'py>(&self, py: Python<'py>) -> PyResult<CompressedPair<'py>> {
+        let c = self.result.equations.combined(None);
+        let n = self.layout.count();
+        let rows: Vec<Vec<f64>> = (0..c.nrows())
+            .map(|i| (0..n).map(|j| c[(i, j)]).collect())
+            .collect();
+        let rhs: Vec<f64> = (0..c.nrows()).map(|i| c[(i, n)]).collect();
+        Ok((PyArray2::from_vec2(py, &rows)?, PyArray1::from_vec(py, rhs)))
+    }
+
+    /// Ordinary least squares (through QR).
+    #[getter]
+    fn ols(&self, py: Python<'_>) -> PyEstimate {
+        PyEstimate::new(py, "ols", &self.result.ols, &self.result)
+    }
+
+    /// Weighted least squares with per-joint weights from the OLS residual variance; `None`
+    /// when a joint's residual is zero.
+    #[getter]
+    fn wls(&self, py: Python<'_>) -> Option<PyEstimate> {
+        self.result
+            .wls
+            .as_ref()
+            .map(|e| PyEstimate::new(py, "wls", e, &self.result))
+    }
+
+    /// The physically consistent estimate: every link's pseudo-inertia PSD, armature and
+    /// friction >= 0, pulled toward `prior`'s parameters by `prior_weight` (default: the model
+    /// this identification was made with).
+    #[pyo3(signature = (prior=None, *, prior_weight=1e-6))]
+    fn consistent(
+        &self,
+        py: Python<'_>,
+        prior: Option<PyRef<'_, PyModel>>,
+        prior_weight: f64,
+    ) -> PyResult<PyConsistentEstimate> {
+        guard(|| {
+            let dof = self.model.dof();
+            let (prior_model, info) = match &prior {
+                Some(p) if p.inner.dof() != dof => {
+                    return Err(PyValueError::new_err(format!(
+                        "prior: a model of {} joints, expected {dof}",
+                        p.inner.dof()
+                    )));
+                }
+                Some(p) => (&*p.inner, p.info.clone()),
+                None => (&*self.model, self.info.clone()),
+            };
+            let options = ConsistentOptions {
+                prior_weight,
+                ..ConsistentOptions::default()
+            };
+            let equations = &self.result.equations;
+            let estimated = py
+                .detach(|| {
+                    with_dof!(dof, N => physically_consistent_estimate(compiled::<N>(prior_model), equations, &options)
+                        .map(|e| (Box::new(e.model) as Box<dyn AnyModel>, e.parameters, e.smallest_pseudo_inertia_eigenvalue, e.relative_residual, e.newton_steps, e.relative_gap)),
+                    _ => unreachable!("the model was compiled for {dof} joints"))
+                })
+                .map_err(identify_error)?;
+            let (model, parameters, eigen, relative_residual, newton_steps, relative_gap) =
+                estimated;
+            Ok(PyConsistentEstimate {
+                model: Py::new(py, PyModel { inner: model, info })?,
+                parameters: array(py, &parameters),
+                smallest_pseudo_inertia_eigenvalue: array(py, &eigen),
+                relative_residual,
+                newton_steps,
+                relative_gap,
+            })
+        })
+    }
+
+    /// A model with the least-squares estimate written into `prior` (default: the model this
+    /// identification was made with): the base values on the independent parameters, the
+    /// dependent ones zero. It predicts the estimate's torques exactly, but it need not be
+    /// physically consistent (use `consistent` for that).
+    #[pyo3(signature = (estimate=None, prior=None))]
+    fn model(
+        &self,
+        estimate: Option<&Bound<'_, PyAny>>,
+        prior: Option<PyRef<'_, PyModel>>,
+    ) -> PyResult<PyModel> {
+        guard(|| {
+            let x = self.full_vector(estimate)?;
+            let standard = self.layout.standard_count();
+            let (inner, info) = match &prior {
+                Some(p) => (p.inner.clone_box(), p.info.clone()),
+                None => (self.model.clone_box(), self.info.clone()),
+            };
+            let mut inner = inner;
+            if inner.dof() != self.model.dof() {
+                return Err(PyValueError::new_err(format!(
+                    "prior: a model of {} joints, expected {}",
+                    inner.dof(),
+                    self.model.dof()
+                )));
+            }
+            inner
+                .set_parameters(&x[..standard])
+                .map_err(|e| crate::errors::model_error("Identification.model", e))?;
+            Ok(PyModel { inner, info })
+        })
+    }
+
+    /// Prediction errors of `parameters` ("ols", "wls", a Model, or a full parameter vector)
+    /// on `experiment` (held-out data), processed like the identification experiment.
+    #[pyo3(signature = (experiment, parameters=None))]
+    fn validate(
+        &self,
+        py: Python<'_>,
+        experiment: PyRef<'_, PyExperiment>,
+        parameters: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyPredictionErrors> {
+        guard(|| {
+            let x = self.full_vector(parameters)?;
+            let data = self.process(py, &experiment)?;
+            let e = prediction_errors(&data, &x);
+            Ok(PyPredictionErrors {
+                joint_rms: array(py, &e.joint_rms),
+                joint_relative: array(py, &e.joint_relative),
+                global_relative: e.global_relative,
+            })
+        })
+    }
+
+    /// The processed torques of `experiment` and those `parameters` predict, per joint:
+    /// a list of `(measured, predicted)` arrays (a joint's rows may be fewer than the
+    /// samples where slow rows were removed).
+    #[pyo3(signature = (experiment, parameters=None))]
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        experiment: PyRef<'_, PyExperiment>,
+        parameters: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Vec<TorquePair<'py>>> {
+        guard(|| {
+            let x = self.full_vector(parameters)?;
+            let data = self.process(py, &experiment)?;
+            Ok(data
+                .joint_rows
+                .iter()
+                .map(|rows| {
+                    let measured: Vec<f64> = rows.clone().map(|i| data.tau[i]).collect();
+                    let predicted: Vec<f64> = rows
+                        .clone()
+                        .map(|i| (0..x.len()).map(|c| data.w[(i, c)] * x[c]).sum())
+                        .collect();
+                    (
+                        PyArray1::from_vec(py, measured),
+                        PyArray1::from_vec(py, predicted),
+                    )
+                })
+                .collect())
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let wls = self.result.wls.as_ref().map_or(String::new(), |w| {
+            format!(", WLS residual {:.4}", w.relative_residual)
+        });
+        format!(
+            "Identification({} base parameters of {}, {} equations, OLS residual {:.4}{wls})",
+            self.result.base.rank(),
+            self.layout.count(),
+            self.result.equations.rows(),
+            self.result.ols.relative_residual
+        )
+    }
+}
+
+/// Identifies the base parameters of `model`'s arm from `experiment`: processing (optional
+/// zero-phase position filter, border trimming, decimation with parallel filtering, per-joint
+/// removal of rows slower than `velocity_threshold`), base parameters by column-pivoted QR,
+/// OLS and WLS. With `check_excitation` the experiment must excite every structural base
+/// parameter.
+#[pyfunction]
+#[pyo3(signature = (model, experiment, *, position_filter=None, border=0, decimation=1,
+    decimation_filter_order=8, velocity_threshold=None, rank_tolerance=None,
+    torque_offsets=false, check_excitation=true))]
+#[allow(clippy::too_many_arguments)] // the keyword options of one Python function
+pub(crate) fn identify(
+    py: Python<'_>,
+    model: PyRef<'_, PyModel>,
+    experiment: PyRef<'_, PyExperiment>,
+    position_filter: Option<(usize, f64)>,
+    border: usize,
+    decimation: usize,
+    decimation_filter_order: usize,
+    velocity_threshold: Option<Vec<f64>>,
+    rank_tolerance: Option<f64>,
+    torque_offsets: bool,
+    check_excitation: bool,
+) -> PyResult<PyIdentification> {
+    guard(|| {
+        let dof = model.inner.dof();
+        if experiment.record.dof() != dof {
+            return Err(PyValueError::new_err(format!(
+                "experiment: {} joints, expected {dof} like the model",
+                experiment.record.dof()
+            )));
+        }
+        let drive = DriveTerms {
+            torque_offsets,
+            ..DriveTerms::none()
+        };
+        let layout = ParameterLayout::new(dof, drive).map_err(identify_error)?;
+        let mut base = BaseParameterOptions::default();
+        if let Some(t) = rank_tolerance {
+            base.relative_tolerance = t;
+        }
+        let options = IdentificationOptions {
+            processing: processing(
+                position_filter,
+                border,
+                decimation,
+                decimation_filter_order,
+                velocity_threshold,
+            ),
+            base,
+            check_excitation,
+        };
+        let (inner, record) = (&*model.inner, &experiment.record);
+        let result = py
+            .detach(|| {
+                with_dof!(dof, N => zerog_identify::identify(compiled::<N>(inner), &layout, record, &options),
+                _ => unreachable!("the model was compiled for {dof} joints"))
+            })
+            .map_err(identify_error)?;
+        Ok(PyIdentification {
+            model: model.inner.clone_box(),
+            info: model.info.clone(),
+            layout,
+            processing: options.processing,
+            result,
+        })
+    })
+}
+
+/// The physical consistency of `model`: per body the pseudo-inertia eigenvalues (ascending),
+/// joints with a negative drive parameter, and the smallest eigenvalue of M(q) over random
+/// configurations within the limits.
+#[pyfunction]
+#[pyo3(name = "physical_consistency", signature = (model, configurations=1000, seed=0, tolerance=1e-9))]
+pub(crate) fn physical_consistency_report<'py>(
+    py: Python<'py>,
+    model: PyRef<'_, PyModel>,
+    configurations: usize,
+    seed: u64,
+    tolerance: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let dof = model.inner.dof();
+        let inner = &*model.inner;
+        let report = py.detach(|| {
+            with_dof!(dof, N => physical_consistency(compiled::<N>(inner), configurations, seed),
+            _ => unreachable!("the model was compiled for {dof} joints"))
+        });
+        let d = PyDict::new(py);
+        let eigen: Vec<Vec<f64>> = report
+            .pseudo_inertia_eigenvalues
+            .iter()
+            .map(|e| e.to_vec())
+            .collect();
+        d.set_item(
+            "pseudo_inertia_eigenvalues",
+            PyArray2::from_vec2(py, &eigen)?,
+        )?;
+        d.set_item("negative_drive", report.negative_drive.clone())?;
+        d.set_item(
+            "smallest_mass_matrix_eigenvalue",
+            report.smallest_mass_matrix_eigenvalue,
+        )?;
+        d.set_item("configurations", report.configurations)?;
+        d.set_item("consistent", report.is_consistent(tolerance))?;
+        Ok(d)
+    })
+}
+
+/// An excitation trajectory (eq. 10, corrected) and how well it conditions the base
+/// regressor.
+#[pyclass(module = "zerog", name = "ExcitationDesign", frozen, get_all)]
+pub struct PyExcitationDesign {
+    /// `w_f` [rad/s]; the trajectory repeats every `2π/w_f`.
+    fundamental: f64,
+    /// `(dof, H)` cosine velocity amplitudes [rad/s].
+    a: Py<PyArray2<f64>>,
+    /// `(dof, H)` sine velocity amplitudes [rad/s].
+    b: Py<PyArray2<f64>>,
+    /// `q_i0` [rad].
+    offset: Py<PyArray1<f64>>,
+    /// `cond(W1)` at the result.
+    condition: f64,
+    /// The same with unit-norm columns.
+    normalised_condition: f64,
+    /// `(raw, normalised)` at the start.
+    start_condition: (f64, f64),
+    /// Per iteration: `iteration, condition, normalised_condition, violation, step,
+    /// accepted, seconds`, each an array.
+    history: Py<PyDict>,
+    /// Largest limit violation on a grid ten times finer than the optimiser's, relative to
+    /// the limit (<= 0: feasible).
+    fine_grid_violation: f64,
+    /// Wall time [s].
+    seconds: f64,
+}
+
+#[pymethods]
+impl PyExcitationDesign {
+    /// The trajectory as a reference for the controllers.
+    fn reference(&self, py: Python<'_>) -> PyResult<Py<PyFourierTrajectory>> {
+        guard(|| {
+            let init = fourier(
+                self.fundamental,
+                self.offset.bind(py).as_any(),
+                self.a.bind(py).as_any(),
+                self.b.bind(py).as_any(),
+                false,
+            )?;
+            Py::new(py, init)
+        })
+    }
+
+    /// One period `2π/w_f` [s].
+    #[getter]
+    fn period(&self) -> f64 {
+        std::f64::consts::TAU / self.fundamental
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "ExcitationDesign(w_f {} rad/s, cond {:.1} (normalised {:.1}) from {:.1}, fine-grid violation {:.2e}, {:.1} s)",
+            self.fundamental,
+            self.condition,
+            self.normalised_condition,
+            self.start_condition.0,
+            self.fine_grid_violation,
+            self.seconds
+        )
+    }
+}
+
+/// Limits from Python: "paper" (6 joints), "model" (the URDF's position and velocity limits
+/// with the paper's accelerations), or a dict with `position` (dof, 2), `velocity`,
+/// `acceleration` and optionally `start` (dof,).
+fn limits_from_python(
+    limits: Option<&Bound<'_, PyAny>>,
+    model: &dyn AnyModel,
+) -> PyResult<ExcitationLimits> {
+    let dof = model.dof();
+    let paper = ExcitationLimits::paper();
+    let from_model = || {
+        if dof > paper.acceleration.len() {
+            return Err(PyValueError::new_err(format!(
+                "limits: 'model' takes the paper's 6 acceleration limits; give a dict with 'acceleration' for {dof} joints"
+            )));
+        }
+        with_dof!(dof, N => ExcitationLimits::from_model(compiled::<N>(model), &paper.acceleration[..dof]),
+        _ => unreachable!("the model was compiled for {dof} joints"))
+        .map_err(identify_error)
+    };
+    let Some(limits) = limits else {
+        return if dof == 6 { Ok(paper) } else { from_model() };
+    };
+    if let Ok(name) = limits.extract::<String>() {
+        return match name.as_str() {
+            "paper" if dof == 6 => Ok(paper),
+            "paper" => Err(PyValueError::new_err(format!(
+                "limits: 'paper' is for 6 joints, the model has {dof}"
+            ))),
+            "model" => from_model(),
+            _ => Err(PyValueError::new_err(format!(
+                "limits: expected 'paper', 'model' or a dict, got {name:?}"
+            ))),
+        };
+    }
+    let dict = limits.cast::<PyDict>().map_err(|_| {
+        PyTypeError::new_err("limits: expected 'paper', 'model' or a dict of arrays")
+    })?;
+    let get = |key: &'static str, required: bool| -> PyResult<Option<Vec<f64>>> {
+        let Some(v) = dict.get_item(key)? else {
+            return if required {
+                Err(PyValueError::new_err(format!(
+                    "limits: missing key '{key}'"
+                )))
+            } else {
+                Ok(None)
+            };
+        };
+        let a = input(&v, key)?;
+        let expected: &[usize] = if key == "position" { &[dof, 2] } else { &[dof] };
+        if a.shape() != expected {
+            return Err(PyValueError::new_err(format!(
+                "limits[{key:?}]: expected shape {}, got {}",
+                shape_str(expected),
+                shape_str(a.shape())
+            )));
+        }
+        Ok(Some(a.values().to_vec()))
+    };
+    for key in dict.keys() {
+        let key: String = key.extract()?;
+        if !["position", "velocity", "acceleration", "start"].contains(&key.as_str()) {
+            return Err(PyValueError::new_err(format!(
+                "limits: unknown key '{key}' (expected position, velocity, acceleration, start)"
+            )));
+        }
+    }
+    let position = get("position", true)?.expect("required");
+    let position: Vec<(f64, f64)> = position.chunks(2).map(|p| (p[0], p[1])).collect();
+    let start = get("start", false)?.unwrap_or_else(|| {
+        position
+            .iter()
+            .map(|(low, high)| 0.5 * (low + high))
+            .collect()
+    });
+    Ok(ExcitationLimits {
+        position,
+        velocity: get("velocity", true)?.expect("required"),
+        acceleration: get("acceleration", true)?.expect("required"),
+        start,
+    })
+}
+
+/// The excitation limits `design_excitation` would use for `limits` (same forms): a dict of
+/// `position` (dof, 2), `velocity`, `acceleration` and `start` (dof,).
+#[pyfunction]
+#[pyo3(signature = (model, limits=None))]
+pub(crate) fn excitation_limits<'py>(
+    py: Python<'py>,
+    model: PyRef<'_, PyModel>,
+    limits: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let l = limits_from_python(limits, &*model.inner)?;
+        let d = PyDict::new(py);
+        let position: Vec<Vec<f64>> = l.position.iter().map(|(a, b)| vec![*a, *b]).collect();
+        d.set_item("position", PyArray2::from_vec2(py, &position)?)?;
+        d.set_item("velocity", PyArray1::from_slice(py, &l.velocity))?;
+        d.set_item("acceleration", PyArray1::from_slice(py, &l.acceleration))?;
+        d.set_item("start", PyArray1::from_slice(py, &l.start))?;
+        Ok(d)
+    })
+}
+
+fn objective(name: &str) -> PyResult<ConditionObjective> {
+    match name {
+        "raw" => Ok(ConditionObjective::Raw),
+        "normalised" | "normalized" => Ok(ConditionObjective::Normalised),
+        _ => Err(PyValueError::new_err(format!(
+            "objective: expected 'raw' or 'normalised', got {name:?}"
+        ))),
+    }
+}
+
+/// Designs an excitation trajectory for `model`: a random feasible start (from `seed`), then
+/// the sequential convex optimiser minimising `cond(W1)` under the position, velocity and
+/// acceleration limits on a grid of `grid_points` per period, with the boundary conditions
+/// `q(0) = start`, `q̇(0) = q̈(0) = 0`. `verbose` prints one line per iteration to stderr;
+/// `max_iterations=0` returns the random feasible start itself (a held-out trajectory).
+#[pyfunction]
+#[pyo3(name = "design_excitation", signature = (model, *, fundamental=0.5, harmonics=5, limits=None, grid_points=100,
+    margin=0.01, max_iterations=150, step_bound=10.0, objective="raw", seed=0, verbose=false))]
+#[allow(clippy::too_many_arguments)] // the keyword options of one Python function
+pub(crate) fn design_excitation_trajectory(
+    py: Python<'_>,
+    model: PyRef<'_, PyModel>,
+    fundamental: f64,
+    harmonics: usize,
+    limits: Option<&Bound<'_, PyAny>>,
+    grid_points: usize,
+    margin: f64,
+    max_iterations: usize,
+    step_bound: f64,
+    objective: &str,
+    seed: u64,
+    verbose: bool,
+) -> PyResult<PyExcitationDesign> {
+    guard(|| {
+        let dof = model.inner.dof();
+        let limits = limits_from_python(limits, &*model.inner)?;
+        let options = ExcitationOptions {
+            fundamental,
+            harmonics,
+            grid_points,
+            margin,
+            max_iterations,
+            step_bound,
+            objective: self::objective(objective)?,
+            verbose,
+        };
+        let inner = &*model.inner;
+        let design = py
+            .detach(|| {
+                with_dof!(dof, N => design::<N>(compiled::<N>(inner), &limits, &options, seed),
+                _ => unreachable!("the model was compiled for {dof} joints"))
+            })
+            .map_err(identify_error)?;
+        let t = &design.trajectory;
+        let history = PyDict::new(py);
+        let h = &design.history;
+        let column = |f: fn(&zerog_identify::ExcitationProgress) -> f64| -> Vec<f64> {
+            h.iter().map(f).collect()
+        };
+        history.set_item(
+            "iteration",
+            h.iter().map(|p| p.iteration).collect::<Vec<_>>(),
+        )?;
+        history.set_item("condition", array(py, &column(|p| p.condition)))?;
+        history.set_item(
+            "normalised_condition",
+            array(py, &column(|p| p.normalised_condition)),
+        )?;
+        history.set_item("violation", array(py, &column(|p| p.violation)))?;
+        history.set_item("step", array(py, &column(|p| p.step)))?;
+        history.set_item("accepted", h.iter().map(|p| p.accepted).collect::<Vec<_>>())?;
+        history.set_item("seconds", array(py, &column(|p| p.seconds)))?;
+        Ok(PyExcitationDesign {
+            fundamental: t.fundamental,
+            a: PyArray2::from_vec2(py, &t.a)?.unbind(),
+            b: PyArray2::from_vec2(py, &t.b)?.unbind(),
+            offset: array(py, &t.offset),
+            condition: design.condition.0,
+            normalised_condition: design.condition.1,
+            start_condition: design.start_condition,
+            history: history.unbind(),
+            fine_grid_violation: design.fine_grid_violation,
+            seconds: design.seconds,
+        })
+    })
+}
+
+/// The structural base parameters, a random feasible start, then the optimiser (with no
+/// iterations, the start as it is).
+fn design<const N: usize>(
+    model: &Model<f64, N>,
+    limits: &ExcitationLimits,
+    options: &ExcitationOptions,
+    seed: u64,
+) -> Result<zerog_identify::ExcitationDesign, RustIdentifyError> {
+    let layout = ParameterLayout::new(N, DriveTerms::none())?;
+    // As in `identify`: twice as many random states as columns excite every combination.
+    let samples = 2 * layout.count().div_ceil(N) + 50;
+    let base =
+        structural_base_parameters(model, &layout, samples, 1, BaseParameterOptions::default())?;
+    let start = random_feasible_coefficients(limits, options, &mut SplitMix64::new(seed))?;
+    design_excitation(model, &layout, &base, limits, &start, options)
+}

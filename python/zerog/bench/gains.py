@@ -1,0 +1,225 @@
+"""Controller gains for the bench: designed from the identified model, or read from a TOML or
+JSON file, checked before any long work starts.
+
+Design (the rule of ``crates/controllers``' documentation): every controller gets the same
+closed-loop error dynamics on every joint, natural frequency ``bandwidth`` ω [rad/s] and
+damping ζ, scaled by the largest inertia ``J_i = max_t M_ii(q_d(t))`` the joint meets on the
+test trajectory (the identified model's mass matrix, armature included):
+
+- PD+: ``K_P = J ω²``, ``K_D = 2 ζ J ω``;
+- VS: PD+'s gains plus ``Υ`` (the model error the identification measured on held-out data,
+  see :func:`switching_gain`) with a boundary layer;
+- cascaded PD+: inner ``K_P* = 2 ζ ω J``, outer ``K_p = ω / (2 ζ)``, ``K_D = 0`` (the same
+  stiffness ``K_P* K_p`` and damping as PD+), ``K_D* = 0.1 J`` through a 2 ms filter;
+- computed torque: ``K_P = ω²``, ``K_D = 2 ζ ω`` (it multiplies by ``M̂(q)`` itself).
+
+A gains file has any of the sections ``design`` (``bandwidth``, ``damping``,
+``upsilon_factor``, ``boundary_layer``), ``pd_plus``, ``variable_structure``,
+``cascaded_pd_plus``, ``computed_torque``; a controller section replaces the designed gains
+of that controller and must give all of its required keys. Gains are a number (every joint)
+or one number per joint.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, Mapping, Optional, Sequence
+
+import numpy as np
+
+#: The controllers of the bench, by the name used on the command line and in files.
+CONTROLLERS = ("pd_plus", "variable_structure", "cascaded_pd_plus", "computed_torque")
+
+#: Short names accepted on the command line.
+ALIASES = {
+    "pd+": "pd_plus",
+    "pd": "pd_plus",
+    "vs": "variable_structure",
+    "cascade": "cascaded_pd_plus",
+    "cascaded": "cascaded_pd_plus",
+    "ct": "computed_torque",
+}
+
+#: Display names, as in the paper.
+TITLES = {
+    "pd_plus": "PD+",
+    "variable_structure": "VS",
+    "cascaded_pd_plus": "cascaded PD+",
+    "computed_torque": "computed torque",
+}
+
+# (required keys, optional keys) of each controller section; every gain must be >= 0.
+_KEYS = {
+    "pd_plus": (("kp", "kd"), ()),
+    "variable_structure": (("kp", "kd", "upsilon"), ("boundary_layer",)),
+    "cascaded_pd_plus": (
+        ("position_kp", "position_kd", "velocity_kp", "velocity_kd"),
+        ("derivative_filter_time", "velocity_feedforward"),
+    ),
+    "computed_torque": (("kp", "kd"), ()),
+}
+_DESIGN_KEYS = ("bandwidth", "damping", "upsilon_factor", "boundary_layer")
+
+
+class GainsError(ValueError):
+    """A gains file zerog cannot use: its message names the file, the key and what was
+    expected."""
+
+
+@dataclass(frozen=True)
+class DesignRule:
+    """The parameters of the automatic design."""
+
+    #: ω [rad/s]: about 1/33 of a 1 kHz servo rate, below an arm's first structural modes.
+    bandwidth: float = 30.0
+    damping: float = 1.0
+    #: Υ = this times the held-out model error (see :func:`switching_gain`).
+    upsilon_factor: float = 1.2
+    #: VS boundary layer on ė [rad/s]: above the drive's velocity noise, so that Υ does not
+    #: chatter on noise alone.
+    boundary_layer: float = 0.05
+
+
+def controller_name(name: str) -> str:
+    """The canonical controller name of ``name`` (an alias or a canonical name)."""
+    key = name.strip().lower()
+    key = ALIASES.get(key, key)
+    if key not in CONTROLLERS:
+        raise ValueError(
+            f"controller {name!r}: expected one of {', '.join(CONTROLLERS)} "
+            f"(or {', '.join(ALIASES)})"
+        )
+    return key
+
+
+def _gain(value: Any, where: str, dof: int) -> np.ndarray:
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise GainsError(f"{where}: expected a number or {dof} numbers, got {value!r}") from None
+    if a.ndim == 0:
+        a = np.full(dof, float(a))
+    if a.shape != (dof,):
+        raise GainsError(f"{where}: expected a number or {dof} numbers (one per joint), got {a.size}")
+    if not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise GainsError(f"{where}: expected finite gains >= 0, got {a.tolist()}")
+    return a
+
+
+def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[str, Any]]]":
+    """The design rule and the explicit controller gains of a TOML (``.toml``) or JSON file,
+    checked: unknown sections or keys, missing required keys, negative or non-finite gains
+    and wrong lengths are errors naming the file and the key."""
+    path = Path(path)
+    if not path.is_file():
+        raise GainsError(f"gains file {str(path)!r} does not exist")
+    text = path.read_text()
+    try:
+        if path.suffix.lower() == ".toml":
+            try:
+                import tomllib
+            except ImportError:  # Python < 3.11
+                raise GainsError(f"gains file {str(path)!r}: TOML needs Python 3.11 or newer; use JSON") from None
+            data = tomllib.loads(text)
+        else:
+            data = json.loads(text)
+    except ValueError as e:
+        kind = "TOML" if path.suffix.lower() == ".toml" else "JSON"
+        raise GainsError(f"gains file {str(path)!r}: not valid {kind}: {e}") from None
+    if not isinstance(data, Mapping):
+        raise GainsError(f"gains file {str(path)!r}: expected a table of sections")
+    rule = DesignRule()
+    explicit: Dict[str, Dict[str, Any]] = {}
+    for section, body in data.items():
+        where = f"gains file {str(path)!r}, [{section}]"
+        if section != "design" and section not in _KEYS:
+            raise GainsError(f"{where}: unknown section (expected design, {', '.join(CONTROLLERS)})")
+        if not isinstance(body, Mapping):
+            raise GainsError(f"{where}: expected a table of keys")
+        if section == "design":
+            values = {}
+            for key, value in body.items():
+                if key not in _DESIGN_KEYS:
+                    raise GainsError(f"{where}: unknown key {key!r} (expected {', '.join(_DESIGN_KEYS)})")
+                if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                    raise GainsError(f"{where}: {key} must be a finite number > 0, got {value!r}")
+                values[key] = float(value)
+            rule = DesignRule(**values)
+            continue
+        required, optional = _KEYS[section]
+        for key in body:
+            if key not in required and key not in optional:
+                raise GainsError(
+                    f"{where}: unknown key {key!r} (expected {', '.join(required + optional)})"
+                )
+        missing = [k for k in required if k not in body]
+        if missing:
+            raise GainsError(f"{where}: missing key {missing[0]!r} (required: {', '.join(required)})")
+        gains: Dict[str, Any] = {}
+        for key, value in body.items():
+            if key == "velocity_feedforward":
+                if value not in ("desired", "off"):
+                    raise GainsError(f"{where}: velocity_feedforward must be 'desired' or 'off', got {value!r}")
+                gains[key] = value
+            elif key == "derivative_filter_time":
+                if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                    raise GainsError(f"{where}: derivative_filter_time must be a number >= 0 s, got {value!r}")
+                gains[key] = float(value)
+            else:
+                gains[key] = _gain(value, f"{where}, {key}", dof)
+        explicit[section] = gains
+    return rule, explicit
+
+
+def joint_inertia(model: Any, q_desired: np.ndarray) -> np.ndarray:
+    """``max_t M_ii(q_d(t))`` [kg m²]: the largest inertia each joint meets on the trajectory."""
+    m = model.mass_matrix(q_desired)
+    inertia: np.ndarray = np.einsum("tii->ti", m).max(axis=0)
+    return inertia
+
+
+def switching_gain(held_out_error: Sequence[np.ndarray], factor: float) -> np.ndarray:
+    """Υ per joint: ``factor`` times the 99th percentile of ``|τ_j − τ̂_j|`` on the held-out
+    experiment (``held_out_error[j]``: joint j's prediction errors). Eq. (25) wants Υ above the model error
+    σ̄; on a real arm σ̄ is not known, and the held-out prediction error of the identified model
+    is the measurable stand-in (the percentile leaves out the few samples of sensor noise).
+    A joint without held-out equations (it never moved faster than the processing's velocity
+    threshold) gets Υ = 0: there is no measured model error to dominate."""
+    return factor * np.array([np.percentile(np.abs(e), 99) if len(e) else 0.0 for e in held_out_error])
+
+
+def design_gains(
+    inertia: np.ndarray,
+    upsilon: np.ndarray,
+    rule: DesignRule,
+    explicit: Optional[Dict[str, Dict[str, Any]]] = None,
+) -> Dict[str, Dict[str, Any]]:
+    """The gains of every controller: ``explicit`` sections as given, the rest designed."""
+    w, z = rule.bandwidth, rule.damping
+    kp, kd = inertia * w * w, 2 * z * inertia * w
+    designed: Dict[str, Dict[str, Any]] = {
+        "pd_plus": {"kp": kp, "kd": kd},
+        "variable_structure": {
+            "kp": kp,
+            "kd": kd,
+            "upsilon": np.asarray(upsilon, float),
+            "boundary_layer": np.full(len(inertia), rule.boundary_layer),
+        },
+        "cascaded_pd_plus": {
+            "position_kp": np.full(len(inertia), w / (2 * z)),
+            "position_kd": np.zeros(len(inertia)),
+            "velocity_kp": 2 * z * w * inertia,
+            "velocity_kd": 0.1 * inertia,
+            "derivative_filter_time": 2e-3,
+            "velocity_feedforward": "desired",
+        },
+        "computed_torque": {"kp": np.full(len(inertia), w * w), "kd": np.full(len(inertia), 2 * z * w)},
+    }
+    for name, gains in (explicit or {}).items():
+        merged = dict(designed[name]) if name == "cascaded_pd_plus" else {}
+        merged.update(gains)
+        designed[name] = merged
+    return designed

@@ -1,0 +1,390 @@
+"""The comparison bench, end to end (the workflow of the paper on a MuJoCo plant):
+
+1. design an optimised excitation trajectory, run it on the plant (PD+ on the URDF's model
+   tracks it) and record it;
+2. identify the model from that record (least squares, then physically consistent) and
+   validate it on a second, held-out trajectory;
+3. run each controller with the identified model on the test trajectory, in ground mode
+   (plant under gravity, controller compensating it) and space mode (no gravity on either
+   side), each run recorded;
+4. write the report folder (``report.md``, ``summary.json``, ``figures/``, ``records/``);
+5. rank the controllers and give the verdict.
+
+Every input is checked before the long work starts (:func:`prepare`).
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .. import _native
+from .._native import (
+    CascadedPdPlus,
+    ComputedTorque,
+    Experiment,
+    Model,
+    PdPlus,
+    VariableStructure,
+    design_excitation,
+    excitation_limits,
+    identify,
+    physical_consistency,
+)
+from ..mujoco import Payload, Plant, PlantConfig
+from ..records import RunMetadata, write_record
+from .closed_loop import Run, run_closed_loop
+from .gains import CONTROLLERS, TITLES, DesignRule, design_gains, joint_inertia, read_gains_file, switching_gain
+from .metrics import TrackingMetrics, tracking_metrics
+from .trajectories import random_trajectory
+
+Mode = Literal["ground", "space"]
+MODES: Tuple[Mode, Mode] = ("ground", "space")
+
+
+class BenchError(ValueError):
+    """An input the bench cannot use; the message is one line naming it."""
+
+
+@dataclass
+class BenchOptions:
+    """What a user chooses (the command line's options)."""
+
+    urdf: Optional[Path] = None
+    base: Optional[str] = None
+    tip: Optional[str] = None
+    controllers: Sequence[str] = CONTROLLERS
+    gains: Optional[Path] = None
+    #: Test trajectory duration [s] (one period of its Fourier series).
+    duration: float = 30.0
+    out: Path = Path("zerog-bench-report")
+    seed: int = 0
+    modes: Sequence[Mode] = MODES
+    #: Optimiser iterations of the excitation design.
+    excitation_iterations: int = 150
+    #: Fundamental of the excitation [rad/s]: its period is one identification run.
+    excitation_fundamental: float = 0.5
+    payload: Optional[float] = None
+    figures: bool = True
+
+
+@dataclass
+class Prepared:
+    """Checked inputs."""
+
+    options: BenchOptions
+    urdf_text: str
+    model: Model
+    rule: DesignRule
+    explicit_gains: Dict[str, Dict[str, Any]]
+
+
+def prepare(options: BenchOptions) -> Prepared:
+    """Loads the URDF, reads the gains file and checks the output folder, the controllers,
+    the modes and the numbers; each problem is a :class:`BenchError` of one line."""
+    if options.urdf is None:
+        urdf_text = _native.DEFAULT_ROBOT_URDF
+    else:
+        path = Path(options.urdf)
+        if not path.is_file():
+            raise BenchError(f"URDF {str(path)!r} does not exist")
+        urdf_text = path.read_text()
+    try:
+        model = Model.from_urdf_string(urdf_text, base=options.base, tip=options.tip)
+    except ValueError as e:
+        raise BenchError(f"URDF {str(options.urdf or 'default robot')!r} does not load: {e}") from None
+    unknown = [c for c in options.controllers if c not in CONTROLLERS]
+    if unknown or not options.controllers:
+        raise BenchError(f"controllers: expected some of {', '.join(CONTROLLERS)}, got {list(options.controllers)}")
+    if not options.modes or any(m not in MODES for m in options.modes):
+        raise BenchError(f"modes: expected ground and/or space, got {list(options.modes)}")
+    if not (math.isfinite(options.duration) and options.duration >= 1.0):
+        raise BenchError(f"duration: expected at least 1 s, got {options.duration}")
+    if not (math.isfinite(options.excitation_fundamental) and options.excitation_fundamental > 0):
+        raise BenchError(f"excitation fundamental: expected a frequency > 0 rad/s, got {options.excitation_fundamental}")
+    if options.excitation_iterations < 0:
+        raise BenchError(f"excitation iterations: expected >= 0, got {options.excitation_iterations}")
+    if options.payload is not None and not (math.isfinite(options.payload) and options.payload > 0):
+        raise BenchError(f"payload: expected a mass > 0 kg, got {options.payload}")
+    rule = DesignRule()
+    explicit: Dict[str, Dict[str, Any]] = {}
+    if options.gains is not None:
+        try:
+            rule, explicit = read_gains_file(Path(options.gains), model.dof)
+        except ValueError as e:
+            raise BenchError(str(e)) from None
+    out = Path(options.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "records").mkdir(exist_ok=True)
+        (out / "figures").mkdir(exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=out, prefix=".zerog-write-check"):
+            pass
+    except OSError as e:
+        raise BenchError(f"output folder {str(out)!r} is not writable: {e.strerror or e}") from None
+    return Prepared(options, urdf_text, model, rule, explicit)
+
+
+@dataclass
+class ControllerRun:
+    controller: str
+    mode: str
+    run: Run
+    metrics: TrackingMetrics
+    record_path: Path
+
+
+@dataclass
+class BenchResult:
+    """Everything the report shows."""
+
+    options: BenchOptions
+    model: Model
+    plant: Dict[str, Any]
+    excitation: Any
+    excitation_run: Run
+    validation_run: Run
+    identification: Any
+    consistent: Any
+    validation: Dict[str, Any]
+    predicted: List[Any]
+    consistency: Dict[str, Any]
+    gains: Dict[str, Dict[str, Any]]
+    test_reference: Any
+    runs: List[ControllerRun]
+    timings: Dict[str, float]
+    ranking: Dict[str, List[str]] = field(default_factory=dict)
+    verdict: str = ""
+    claims: List[Dict[str, Any]] = field(default_factory=list)
+    report_path: Optional[Path] = None
+
+
+def _controller(name: str, model: Model, reference: Any, gains: Dict[str, Any], mode: Mode, limit: np.ndarray) -> Any:
+    if name == "pd_plus":
+        return PdPlus(model, reference, gains["kp"], gains["kd"], mode=mode, torque_limit=limit)
+    if name == "variable_structure":
+        return VariableStructure(
+            model,
+            reference,
+            gains["kp"],
+            gains["kd"],
+            gains["upsilon"],
+            gains.get("boundary_layer"),
+            mode=mode,
+            torque_limit=limit,
+        )
+    if name == "cascaded_pd_plus":
+        return CascadedPdPlus(
+            model,
+            reference,
+            gains["position_kp"],
+            gains["position_kd"],
+            gains["velocity_kp"],
+            gains["velocity_kd"],
+            gains.get("derivative_filter_time", 0.0),
+            gains.get("velocity_feedforward", "desired"),
+            mode=mode,
+            torque_limit=limit,
+        )
+    return ComputedTorque(model, reference, gains["kp"], gains["kd"], mode=mode, torque_limit=limit)
+
+
+def _metadata(model: Model, controller: str, mode: str, gains: Dict[str, Any], notes: Dict[str, str]) -> RunMetadata:
+    numeric = {k: v for k, v in gains.items() if not isinstance(v, str)}
+    meta = RunMetadata.for_model(model, controller=controller, mode=mode, gains=numeric)
+    meta.notes.update(notes)
+    meta.notes.update({k: v for k, v in gains.items() if isinstance(v, str)})
+    # Runs start at t = 0 of a fixed epoch, so the same seed gives byte-identical records.
+    meta.start_time_ns = 0
+    return meta
+
+
+def _excitation_run(
+    plant: Plant,
+    model: Model,
+    reference: Any,
+    period: float,
+    rule: DesignRule,
+    limit: np.ndarray,
+    name: str,
+    notes: Dict[str, str],
+) -> Run:
+    """PD+ on the URDF's model tracking an excitation trajectory for one period. Its gains
+    are designed on the URDF's inertia plus the motors' armature (their data sheets, which
+    a commissioning engineer has before any identification): without the armature a
+    wrist joint's gains would be too weak to break its dry friction loose."""
+    t = np.arange(0.0, period, plant.config.timestep)
+    q_d = reference.sample(t)[0]
+    inertia = joint_inertia(model, q_d) + plant.armature
+    gains = design_gains(inertia, np.zeros(model.dof), rule)["pd_plus"]
+    controller = PdPlus(model, reference, gains["kp"], gains["kd"], mode="ground", torque_limit=limit)
+    plant.reset(q_d[0])
+    meta = _metadata(model, "pd_plus", "ground", gains, {**notes, "purpose": name})
+    return run_closed_loop(plant, controller, reference, period, meta)
+
+
+def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> BenchResult:
+    """Steps 1–3 of the bench (the report and verdict are :mod:`zerog.bench.report`'s)."""
+    o = prepared.options
+    model = prepared.model
+    dof = model.dof
+    timings: Dict[str, float] = {}
+    clock = time.perf_counter
+    out = Path(o.out)
+    records = out / "records"
+
+    limits: Literal["paper", "model"] = "paper" if dof == 6 else "model"
+    # 1. Excitation: optimised; a held-out trajectory and the test trajectory, random, each
+    # joint through 60 % of its own limits.
+    progress(f"[1/5] excitation design: {o.excitation_iterations} iterations of the sequential convex optimiser")
+    start = clock()
+    excitation = design_excitation(
+        model,
+        fundamental=o.excitation_fundamental,
+        limits=limits,
+        max_iterations=o.excitation_iterations,
+        seed=o.seed,
+        verbose=True,
+    )
+    limit_values = excitation_limits(model, limits)
+    excitation_period = 2 * math.pi / o.excitation_fundamental
+    held_out = random_trajectory(limit_values, o.excitation_fundamental, 5, 0.6, o.seed + 1)
+    reference = random_trajectory(limit_values, 2 * math.pi / o.duration, 5, 0.6, o.seed + 2)
+    timings["excitation design"] = clock() - start
+    progress(
+        f"      cond(W1) {excitation.start_condition[0]:.1f} -> {excitation.condition:.1f}, "
+        f"fine-grid limit use {100 * (1 + excitation.fine_grid_violation):.1f} %"
+    )
+
+    payload = Payload(o.payload, (0.0, 0.0, 0.2)) if o.payload else None
+    # The plant's motors are sized for the job: twice the torque the true arm needs on the
+    # trajectories of the bench, where the URDF gives no effort limit.
+    base_config = PlantConfig(payload=payload, seed=o.seed)
+    probe = Plant(prepared.urdf_text, base_config, base=o.base, tip=o.tip)
+    need = np.zeros(dof)
+    for trajectory, period in ((excitation.reference(), excitation_period), (held_out, excitation_period), (reference, o.duration)):
+        t = np.arange(0.0, period, 0.01)
+        q_d, qd_d, qdd_d = trajectory.sample(t)
+        need = np.maximum(need, np.abs(probe.truth.inverse_dynamics(q_d, qd_d, qdd_d)).max(axis=0))
+    limit = np.where(np.isfinite(probe.torque_limit), probe.torque_limit, 2.0 * need)
+    config = PlantConfig(payload=payload, seed=o.seed, torque_limit=limit)
+    ground = Plant(prepared.urdf_text, config, base=o.base, tip=o.tip)
+    space = Plant(prepared.urdf_text, PlantConfig(**{**config.__dict__, "gravity": False}), base=o.base, tip=o.tip)
+    plant_notes = {"plant": "MuJoCo " + _mujoco_version(), "seed": str(o.seed)}
+
+    start = clock()
+    excitation_run = _excitation_run(
+        ground, model, excitation.reference(), excitation_period, prepared.rule, limit, "excitation", plant_notes
+    )
+    validation_run = _excitation_run(
+        ground, model, held_out, excitation_period, prepared.rule, limit, "validation", plant_notes
+    )
+    timings["excitation runs"] = clock() - start
+    excitation_path = records / "excitation.mcap"
+    validation_path = records / "validation.mcap"
+    write_record(excitation_path, excitation_run.to_record())
+    write_record(validation_path, validation_run.to_record())
+    progress(
+        f"      excitation and held-out runs: {excitation_run.time[-1] + 0.001:.1f} s + "
+        f"{validation_run.time[-1] + 0.001:.1f} s simulated at {excitation_run.real_time_factor:.0f}x real time"
+    )
+
+    # 2. Identification from the record, validation on the held-out record.
+    progress("[2/5] identification: least squares and physically consistent, from records/excitation.mcap")
+    start = clock()
+    experiment = Experiment.from_record(excitation_path)
+    held_out_experiment = Experiment.from_record(validation_path)
+    # The excitation's harmonics reach 5 w_f (0.4 Hz at 0.5 rad/s): a 5 Hz zero-phase filter
+    # removes the encoder's quantisation noise before differentiation, 100 Hz (decimation by
+    # 10) keeps far more than that bandwidth, 0.5 s at each end drops the filters' start-up,
+    # and rows below 0.02 rad/s leave out the dry friction's stick-slip.
+    identification = identify(
+        model,
+        experiment,
+        position_filter=(4, 5.0),
+        border=500,
+        decimation=10,
+        velocity_threshold=[0.02] * dof,
+    )
+    consistent = identification.consistent(model)
+    validation = {
+        "ols": identification.validate(held_out_experiment, "ols"),
+        "consistent": identification.validate(held_out_experiment, consistent.model),
+    }
+    if identification.wls is not None:
+        validation["wls"] = identification.validate(held_out_experiment, "wls")
+    predicted = identification.predict(held_out_experiment, consistent.model)
+    consistency = physical_consistency(consistent.model, 1000, o.seed)
+    timings["identification"] = clock() - start
+    progress(
+        f"      {identification.rank} base parameters, held-out relative error "
+        + ", ".join(f"{k} {v.global_relative:.3f}" for k, v in validation.items())
+    )
+
+    # 3. The controllers on the test trajectory, with the identified (consistent) model.
+    identified = consistent.model
+    t = np.arange(0.0, o.duration, config.timestep)
+    q_d = reference.sample(t)[0]
+    upsilon = switching_gain([m - p for m, p in predicted], prepared.rule.upsilon_factor)
+    gains = design_gains(joint_inertia(identified, q_d), upsilon, prepared.rule, prepared.explicit_gains)
+    runs: List[ControllerRun] = []
+    total = len(o.controllers) * len(o.modes)
+    start = clock()
+    for name in o.controllers:
+        for mode in o.modes:
+            plant = ground if mode == "ground" else space
+            progress(f"[3/5] {len(runs) + 1}/{total}: {TITLES[name]} in {mode} mode, {o.duration:g} s")
+            controller = _controller(name, identified, reference, gains[name], mode, limit)
+            plant.reset(q_d[0])
+            meta = _metadata(identified, name, mode, gains[name], plant_notes)
+            run = run_closed_loop(plant, controller, reference, o.duration, meta)
+            path = records / f"{name}_{mode}.mcap"
+            record = run.to_record()
+            write_record(path, record)
+            metrics = tracking_metrics(record)
+            runs.append(ControllerRun(name, mode, run, metrics, path))
+            progress(
+                f"      max |e| {metrics.worst_error:.2e} rad, {int(metrics.saturated.sum())} saturated samples, "
+                f"{run.real_time_factor:.0f}x real time"
+            )
+    timings["controller runs"] = clock() - start
+    return BenchResult(
+        options=o,
+        model=model,
+        plant={
+            "damping": ground.damping.tolist(),
+            "frictionloss": ground.frictionloss.tolist(),
+            "armature": ground.armature.tolist(),
+            "torque_limit": limit.tolist(),
+            "payload": None if payload is None else {"mass": payload.mass, "offset": list(payload.offset)},
+            "encoder_counts": config.encoder_counts,
+            "position_noise": config.position_noise,
+            "velocity_cutoff": config.velocity_cutoff,
+            "delay_steps": config.delay_steps,
+            "timestep": config.timestep,
+        },
+        excitation=excitation,
+        excitation_run=excitation_run,
+        validation_run=validation_run,
+        identification=identification,
+        consistent=consistent,
+        validation=validation,
+        predicted=predicted,
+        consistency=consistency,
+        gains=gains,
+        test_reference=reference,
+        runs=runs,
+        timings=timings,
+    )
+
+
+def _mujoco_version() -> str:
+    import mujoco  # type: ignore[import-untyped]
+
+    return str(mujoco.__version__)
