@@ -12,7 +12,9 @@
 #include "sequence.h"
 #include "zerog.h"
 
-static ZerogModelF32 model;
+/* The controller is the only static object: its init builds the model inside the controller's
+ * own storage (zerog_vs_f32_init_parameters), so no ZerogModelF32 is kept (2 224 bytes of RAM
+ * that a firmware needs only to make the controller). */
 static ZerogVsF32 vs;
 
 __attribute__((noinline, used)) void zerog_fw_mark(void) { __asm volatile("" ::: "memory"); }
@@ -26,12 +28,11 @@ static int fail(const char *what, ZerogStatus status) {
     return 1;
 }
 
-static ZerogStatus init(void) {
-    float parameters[ZEROG_PARAMETERS_PER_LINK * ZEROG_DOF];
-    memcpy(parameters, zerog_seq_parameters, sizeof parameters);
-    ZerogStatus status = zerog_model_f32_init_parameters(&model, parameters, zerog_seq_gravity);
-    if (status != ZEROG_STATUS_OK) return status;
-
+/* Init: the controller's descriptions (reference, gains, limits), then the controller on the
+ * model of the URDF's kinematics with the stored (identified) parameters, read where a
+ * firmware keeps them: in flash (the library copies them once). Its own (not inlined)
+ * function, so that its locals are on the stack only while it runs. */
+__attribute__((noinline)) static ZerogStatus init(void) {
     ZerogReferenceF32 reference;
     memset(&reference, 0, sizeof reference);
     reference.kind = ZEROG_REFERENCE_KIND_FOURIER;
@@ -48,7 +49,15 @@ static ZerogStatus init(void) {
     memcpy(safety.torque_limit, zerog_seq_torque_limit, sizeof safety.torque_limit);
     memcpy(safety.torque_rate_limit, zerog_seq_torque_rate_limit, sizeof safety.torque_rate_limit);
     safety.fault_torque = ZEROG_FAULT_TORQUE_HOLD_LAST;
-    return zerog_vs_f32_init(&vs, &model, ZEROG_GRAVITY_MODE_GROUND, &reference, &gains, &safety);
+    return zerog_vs_f32_init_parameters(&vs, zerog_seq_parameters, zerog_seq_gravity,
+                                        ZEROG_GRAVITY_MODE_GROUND, &reference, &gains, &safety);
+}
+
+static void put_stack(const char *what, uint32_t bytes) {
+    put_text("zerog firmware: stack used by ");
+    put_text(what);
+    put_decimal(bytes);
+    put_text(" bytes\n");
 }
 
 static void print_step(int k, ZerogStatus status, const ZerogStepReport *report, const float *torque) {
@@ -66,15 +75,9 @@ static void print_step(int k, ZerogStatus status, const ZerogStepReport *report,
     put_text("\n");
 }
 
-int main(void) {
-    if (zerog_dof() != ZEROG_DOF) return fail("library and header disagree on ZEROG_DOF", 0);
-    ZerogStatus status = init();
-    if (status != ZEROG_STATUS_OK) return fail("init", status);
-    put_text("zerog firmware: VS f32 controller ready; stack used by init");
-    put_decimal(stack_used());
-    put_text(" bytes\n");
-    stack_paint();
-
+/* The servo loop on the stored sequence; its own function, so that its locals are not on the
+ * stack during init (main's frame is). */
+__attribute__((noinline)) static void run_steps(void) {
     /* Two markers with nothing between: the counting overhead, subtracted by the script. */
     zerog_fw_mark();
     zerog_fw_mark();
@@ -86,10 +89,23 @@ int main(void) {
         memcpy(q, zerog_seq_q[k], sizeof q);
         if (zerog_seq_event[k] == ZEROG_SEQ_EVENT_NAN_POSITION) q[0] = NAN;
         zerog_fw_mark();
-        status = zerog_vs_f32_step(&vs, zerog_seq_period[k], q, zerog_seq_qd[k], torque, &report);
+        ZerogStatus status = zerog_vs_f32_step(&vs, zerog_seq_period[k], q, zerog_seq_qd[k], torque, &report);
         zerog_fw_mark();
         print_step(k, status, &report, torque);
     }
+}
+
+int main(void) {
+    if (zerog_dof() != ZEROG_DOF) return fail("library and header disagree on ZEROG_DOF", 0);
+    /* The reset handler painted the whole stack: the high-water mark after init is the
+     * deepest point of init (main's frame included). */
+    ZerogStatus status = init();
+    if (status != ZEROG_STATUS_OK) return fail("init", status);
+    uint32_t init_stack = stack_used();
+    put_text("zerog firmware: VS f32 controller ready\n");
+    put_stack("init", init_stack);
+    stack_paint();
+    run_steps();
     put_text("zerog firmware: stack used by the steps (and printing)");
     put_decimal(stack_used());
     put_text(" bytes\nzerog firmware: done\n");

@@ -1,8 +1,8 @@
 /* Linker script for the zerog firmware on QEMU's mps2-an386 (Cortex-M4F): code at 0x0, RAM
  * at 0x20000000. Flash is cut to the goal, 64 KiB, so an image that outgrows it fails to
- * link. RAM is not: the controllers' init needs about 10 KiB of stack once, at boot (see
- * BENCHMARKS-firmware.md), more than the 8 KiB goal; scripts/firmware-check.sh measures the
- * RAM in use at init and while stepping and reports both against the goal. */
+ * link. RAM is not: the stack reservation below is larger than what the firmware uses, and
+ * scripts/firmware-check.sh measures the RAM in use (static data and bss plus the stack's
+ * high-water mark) at init and while stepping and checks both against the 8 KiB goal. */
 
 MEMORY
 {

@@ -109,8 +109,8 @@ init_stack=$(awk '/stack used by init/ { print $(NF - 1) }' "$fw/run.txt")
 step_stack=$(awk '/stack used by the steps/ { print $(NF - 1) }' "$fw/run.txt")
 fused=$(arm-none-eabi-objdump -d "$fw/zerog-firmware.elf" | awk '/^[0-9a-f]+ <.*>:$/ { f = $2 }
   /[ \t]v?fn?m(a|s)\.f32/ && f !~ /fma/ { n++ } END { print n + 0 }')
-echo "flash: $flash bytes; static RAM: $statics bytes (data + bss: the VS controller $(symbol vs) B, the model $(symbol model) B)"
-echo "stack: $init_stack bytes at init (once, at boot), $step_stack bytes while stepping (with printing)"
+echo "flash: $flash bytes; static RAM: $statics bytes (data + bss, the stack reservation not included: the VS controller $(symbol vs) B)"
+echo "stack (painted at reset, high-water mark): $init_stack bytes at init (once, at boot), $step_stack bytes while stepping (with printing)"
 echo "fused multiply-adds in the firmware (outside libm's fma): $fused"
 
 step "goals"
@@ -135,9 +135,7 @@ fi
 if [ "$booting" -lt 8192 ]; then
   echo "RAM at init: $booting < 8192 bytes: met"
 else
-  # Known and reported (BENCHMARKS.md): the controllers' constructors build the
-  # controller on the stack; not a regression of this check, so it does not fail it.
-  echo "RAM at init: $booting >= 8192 bytes: not met (known: the controllers' constructors need ~5 KiB of stack; BENCHMARKS.md)"
+  echo "RAM at init: $booting >= 8192 bytes: NOT MET"; fail=1
 fi
 [ "$fail" -eq 0 ] || exit 1
 echo "firmware check: all parts passed"

@@ -1,6 +1,7 @@
 /* The C ABI's contract, checked from C: refusals for bad pointers, uninitialised or
  * mistyped storage, bad configuration and unknown enum values; latched faults and reset;
- * the external reference; aliasing of output and input; the dynamics entry points. */
+ * the external reference; aliasing of output and input; the dynamics entry points; the
+ * controllers' init without a model object (paths.inc). */
 
 #include <math.h>
 #include <stdint.h>
@@ -317,6 +318,22 @@ static void check_external_reference_and_aliasing(void) {
     CHECK(aliased_same);
 }
 
+#define REAL double
+#define FN(kind, op) zerog_##kind##_f64_##op
+#define TY(name) Zerog##name##F64
+#include "paths.inc"
+#undef REAL
+#undef FN
+#undef TY
+
+#define REAL float
+#define FN(kind, op) zerog_##kind##_f32_##op
+#define TY(name) Zerog##name##F32
+#include "paths.inc"
+#undef REAL
+#undef FN
+#undef TY
+
 int check_contract(void) {
     check_identity_and_messages();
     check_model();
@@ -324,6 +341,8 @@ int check_contract(void) {
     check_configuration();
     check_faults();
     check_external_reference_and_aliasing();
+    zerog_check_f64_init_parameters();
+    zerog_check_f32_init_parameters();
     fprintf(stderr, "ffi contract: %d passed, %d failed\n", passed, failed);
     return failed;
 }

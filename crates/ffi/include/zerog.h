@@ -425,6 +425,25 @@ ZerogStatus zerog_cascade_f64_init(struct ZerogCascadeF64 *controller,
                                    const struct ZerogCascadeGainsF64 *gains,
                                    const struct ZerogSafetyF64 *safety);
 
+// As [`zerog_cascade_f64_init`], without a model object: the controller's model is the generated
+// kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
+// [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
+// `controller`'s own storage, which the controller then overwrites with its copy of it. The same
+// controller as `zerog_model_f64_init_parameters` followed by `zerog_cascade_f64_init`, for a
+// firmware that needs the model only to make the controller: it needs no `ZerogModelF64` storage,
+// and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
+//
+// # Safety
+// As [`zerog_cascade_f64_init`]; `parameters` and `gravity` are null or point to that many
+// readable values.
+ZerogStatus zerog_cascade_f64_init_parameters(struct ZerogCascadeF64 *controller,
+                                              const double *parameters,
+                                              const double *gravity,
+                                              uint32_t gravity_mode,
+                                              const struct ZerogReferenceF64 *reference,
+                                              const struct ZerogCascadeGainsF64 *gains,
+                                              const struct ZerogSafetyF64 *safety);
+
 // One servo step. `period` (seconds) is the measured time since the previous step, `q` and
 // `qd` the measured joint positions and velocities. Writes `ZEROG_DOF` torques to `torque`
 // (which may alias an input) and, if `report` is not null, the report. Returns `OK` or
@@ -487,6 +506,18 @@ ZerogStatus zerog_cascade_f32_init(struct ZerogCascadeF32 *controller,
                                    const struct ZerogCascadeGainsF32 *gains,
                                    const struct ZerogSafetyF32 *safety);
 
+// As [`zerog_cascade_f64_init_parameters`], in `f32`.
+//
+// # Safety
+// As [`zerog_cascade_f64_init_parameters`], with `ZerogCascadeF32` and `float`.
+ZerogStatus zerog_cascade_f32_init_parameters(struct ZerogCascadeF32 *controller,
+                                              const float *parameters,
+                                              const float *gravity,
+                                              uint32_t gravity_mode,
+                                              const struct ZerogReferenceF32 *reference,
+                                              const struct ZerogCascadeGainsF32 *gains,
+                                              const struct ZerogSafetyF32 *safety);
+
 // As [`zerog_cascade_f64_step`], in `f32`.
 //
 // # Safety
@@ -537,6 +568,26 @@ ZerogStatus zerog_computed_torque_f64_init(struct ZerogComputedTorqueF64 *contro
                                            const struct ZerogReferenceF64 *reference,
                                            const struct ZerogComputedTorqueGainsF64 *gains,
                                            const struct ZerogSafetyF64 *safety);
+
+// As [`zerog_computed_torque_f64_init`], without a model object: the controller's model is the
+// generated kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
+// [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
+// `controller`'s own storage, which the controller then overwrites with its copy of it. The same
+// controller as `zerog_model_f64_init_parameters` followed by `zerog_computed_torque_f64_init`,
+// for a firmware that needs the model only to make the controller: it needs no `ZerogModelF64`
+// storage, and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters`
+// reports it.
+//
+// # Safety
+// As [`zerog_computed_torque_f64_init`]; `parameters` and `gravity` are null or point to that many
+// readable values.
+ZerogStatus zerog_computed_torque_f64_init_parameters(struct ZerogComputedTorqueF64 *controller,
+                                                      const double *parameters,
+                                                      const double *gravity,
+                                                      uint32_t gravity_mode,
+                                                      const struct ZerogReferenceF64 *reference,
+                                                      const struct ZerogComputedTorqueGainsF64 *gains,
+                                                      const struct ZerogSafetyF64 *safety);
 
 // One servo step. `period` (seconds) is the measured time since the previous step, `q` and
 // `qd` the measured joint positions and velocities. Writes `ZEROG_DOF` torques to `torque`
@@ -599,6 +650,18 @@ ZerogStatus zerog_computed_torque_f32_init(struct ZerogComputedTorqueF32 *contro
                                            const struct ZerogReferenceF32 *reference,
                                            const struct ZerogComputedTorqueGainsF32 *gains,
                                            const struct ZerogSafetyF32 *safety);
+
+// As [`zerog_computed_torque_f64_init_parameters`], in `f32`.
+//
+// # Safety
+// As [`zerog_computed_torque_f64_init_parameters`], with `ZerogComputedTorqueF32` and `float`.
+ZerogStatus zerog_computed_torque_f32_init_parameters(struct ZerogComputedTorqueF32 *controller,
+                                                      const float *parameters,
+                                                      const float *gravity,
+                                                      uint32_t gravity_mode,
+                                                      const struct ZerogReferenceF32 *reference,
+                                                      const struct ZerogComputedTorqueGainsF32 *gains,
+                                                      const struct ZerogSafetyF32 *safety);
 
 // As [`zerog_computed_torque_f64_step`], in `f32`.
 //
@@ -729,6 +792,25 @@ ZerogStatus zerog_pd_plus_f64_init(struct ZerogPdPlusF64 *controller,
                                    const struct ZerogPdPlusGainsF64 *gains,
                                    const struct ZerogSafetyF64 *safety);
 
+// As [`zerog_pd_plus_f64_init`], without a model object: the controller's model is the generated
+// kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
+// [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
+// `controller`'s own storage, which the controller then overwrites with its copy of it. The same
+// controller as `zerog_model_f64_init_parameters` followed by `zerog_pd_plus_f64_init`, for a
+// firmware that needs the model only to make the controller: it needs no `ZerogModelF64` storage,
+// and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_init`]; `parameters` and `gravity` are null or point to that many
+// readable values.
+ZerogStatus zerog_pd_plus_f64_init_parameters(struct ZerogPdPlusF64 *controller,
+                                              const double *parameters,
+                                              const double *gravity,
+                                              uint32_t gravity_mode,
+                                              const struct ZerogReferenceF64 *reference,
+                                              const struct ZerogPdPlusGainsF64 *gains,
+                                              const struct ZerogSafetyF64 *safety);
+
 // One servo step. `period` (seconds) is the measured time since the previous step, `q` and
 // `qd` the measured joint positions and velocities. Writes `ZEROG_DOF` torques to `torque`
 // (which may alias an input) and, if `report` is not null, the report. Returns `OK` or
@@ -791,6 +873,18 @@ ZerogStatus zerog_pd_plus_f32_init(struct ZerogPdPlusF32 *controller,
                                    const struct ZerogPdPlusGainsF32 *gains,
                                    const struct ZerogSafetyF32 *safety);
 
+// As [`zerog_pd_plus_f64_init_parameters`], in `f32`.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_init_parameters`], with `ZerogPdPlusF32` and `float`.
+ZerogStatus zerog_pd_plus_f32_init_parameters(struct ZerogPdPlusF32 *controller,
+                                              const float *parameters,
+                                              const float *gravity,
+                                              uint32_t gravity_mode,
+                                              const struct ZerogReferenceF32 *reference,
+                                              const struct ZerogPdPlusGainsF32 *gains,
+                                              const struct ZerogSafetyF32 *safety);
+
 // As [`zerog_pd_plus_f64_step`], in `f32`.
 //
 // # Safety
@@ -845,6 +939,25 @@ ZerogStatus zerog_vs_f64_init(struct ZerogVsF64 *controller,
                               const struct ZerogReferenceF64 *reference,
                               const struct ZerogVsGainsF64 *gains,
                               const struct ZerogSafetyF64 *safety);
+
+// As [`zerog_vs_f64_init`], without a model object: the controller's model is the generated
+// kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
+// [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
+// `controller`'s own storage, which the controller then overwrites with its copy of it. The same
+// controller as `zerog_model_f64_init_parameters` followed by `zerog_vs_f64_init`, for a firmware
+// that needs the model only to make the controller: it needs no `ZerogModelF64` storage, and so
+// not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
+//
+// # Safety
+// As [`zerog_vs_f64_init`]; `parameters` and `gravity` are null or point to that many readable
+// values.
+ZerogStatus zerog_vs_f64_init_parameters(struct ZerogVsF64 *controller,
+                                         const double *parameters,
+                                         const double *gravity,
+                                         uint32_t gravity_mode,
+                                         const struct ZerogReferenceF64 *reference,
+                                         const struct ZerogVsGainsF64 *gains,
+                                         const struct ZerogSafetyF64 *safety);
 
 // One servo step. `period` (seconds) is the measured time since the previous step, `q` and
 // `qd` the measured joint positions and velocities. Writes `ZEROG_DOF` torques to `torque`
@@ -907,6 +1020,18 @@ ZerogStatus zerog_vs_f32_init(struct ZerogVsF32 *controller,
                               const struct ZerogReferenceF32 *reference,
                               const struct ZerogVsGainsF32 *gains,
                               const struct ZerogSafetyF32 *safety);
+
+// As [`zerog_vs_f64_init_parameters`], in `f32`.
+//
+// # Safety
+// As [`zerog_vs_f64_init_parameters`], with `ZerogVsF32` and `float`.
+ZerogStatus zerog_vs_f32_init_parameters(struct ZerogVsF32 *controller,
+                                         const float *parameters,
+                                         const float *gravity,
+                                         uint32_t gravity_mode,
+                                         const struct ZerogReferenceF32 *reference,
+                                         const struct ZerogVsGainsF32 *gains,
+                                         const struct ZerogSafetyF32 *safety);
 
 // As [`zerog_vs_f64_step`], in `f32`.
 //

@@ -104,6 +104,42 @@ pub unsafe extern "C" fn zerog_cascade_f64_init(
     }
 }
 
+/// As [`zerog_cascade_f64_init`], without a model object: the controller's model is the generated
+/// kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
+/// [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
+/// `controller`'s own storage, which the controller then overwrites with its copy of it. The same
+/// controller as `zerog_model_f64_init_parameters` followed by `zerog_cascade_f64_init`, for a
+/// firmware that needs the model only to make the controller: it needs no `ZerogModelF64` storage,
+/// and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
+///
+/// # Safety
+/// As [`zerog_cascade_f64_init`]; `parameters` and `gravity` are null or point to that many
+/// readable values.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn zerog_cascade_f64_init_parameters(
+    controller: *mut ZerogCascadeF64,
+    parameters: *const f64,
+    gravity: *const f64,
+    gravity_mode: u32,
+    reference: *const ZerogReference<f64>,
+    gains: *const ZerogCascadeGains<f64>,
+    safety: *const ZerogSafety<f64>,
+) -> ZerogStatus {
+    // SAFETY: the caller's contract.
+    unsafe {
+        controller::init_parameters(
+            controller,
+            parameters,
+            gravity,
+            gravity_mode,
+            reference,
+            gains,
+            safety,
+            cascade_law,
+        )
+    }
+}
+
 /// One servo step. `period` (seconds) is the measured time since the previous step, `q` and
 /// `qd` the measured joint positions and velocities. Writes `ZEROG_DOF` torques to `torque`
 /// (which may alias an input) and, if `report` is not null, the report. Returns `OK` or
@@ -195,6 +231,35 @@ pub unsafe extern "C" fn zerog_cascade_f32_init(
         controller::init(
             controller,
             model,
+            gravity_mode,
+            reference,
+            gains,
+            safety,
+            cascade_law,
+        )
+    }
+}
+
+/// As [`zerog_cascade_f64_init_parameters`], in `f32`.
+///
+/// # Safety
+/// As [`zerog_cascade_f64_init_parameters`], with `ZerogCascadeF32` and `float`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn zerog_cascade_f32_init_parameters(
+    controller: *mut ZerogCascadeF32,
+    parameters: *const f32,
+    gravity: *const f32,
+    gravity_mode: u32,
+    reference: *const ZerogReference<f32>,
+    gains: *const ZerogCascadeGains<f32>,
+    safety: *const ZerogSafety<f32>,
+) -> ZerogStatus {
+    // SAFETY: the caller's contract.
+    unsafe {
+        controller::init_parameters(
+            controller,
+            parameters,
+            gravity,
             gravity_mode,
             reference,
             gains,

@@ -2,16 +2,18 @@
 //! the checked step, reset, clock and external-reference calls. Each kind's file adds its gains
 //! and its `extern "C"` functions.
 
+use core::mem::MaybeUninit;
+
 use zerog_controllers::{ControlLaw, Controller, GravityMode, ReferenceSample};
-use zerog_dynamics::Real;
+use zerog_dynamics::{Model, ModelError, Real};
 
 use crate::dimensions::ZEROG_DOF;
-use crate::model::FfiModel;
+use crate::model::{FfiModel, model_into};
 use crate::pointer::{check, read_config, read_vector, write_vector};
 use crate::reference::{AnyReference, ZerogReference};
 use crate::safety::ZerogSafety;
 use crate::status::{ZerogStatus, ZerogStepReport};
-use crate::storage::{Opaque, initialise, value, value_mut};
+use crate::storage::{Opaque, ResultSlot, Slot, value, value_mut};
 
 /// A controller of the C ABI: law `L` on the reference chosen at init.
 pub type FfiController<T, L, const N: usize = ZEROG_DOF> = Controller<T, N, AnyReference<T, N>, L>;
@@ -55,23 +57,141 @@ where
     S: Opaque<Value = FfiController<T, L>>,
     M: Opaque<Value = FfiModel<T>>,
 {
-    // SAFETY (all blocks): forwarded from the caller's contract.
-    unsafe {
-        initialise(storage, |place| {
-            let model = &value(model)?.model;
-            let mode = gravity_mode(mode)?;
-            let reference = AnyReference::new(read_config(reference)?)?;
-            let law = law(read_config(gains)?)?;
-            let safety = read_config(safety)?.config()?;
-            // A match, not `?`: `?` moves the kilobytes of controller once more on the stack.
-            match Controller::new(model, mode, reference, law, &safety) {
-                Ok(controller) => {
-                    place.write(controller);
-                    Ok(())
-                }
-                Err(e) => Err(e.into()),
-            }
-        })
+    let slot = match start(storage) {
+        Ok(slot) => slot,
+        Err(status) => return status,
+    };
+    // SAFETY (all blocks): forwarded from the caller's contract; the model storage is not the
+    // controller's.
+    let model = match unsafe { value(model) } {
+        Ok(m) => &raw const m.model,
+        Err(status) => return status,
+    };
+    finish(slot, S::TAG, unsafe {
+        build(slot, model, mode, reference, gains, safety, law)
+    })
+}
+
+/// As [`init`], on the generated kinematics with the `ZEROG_PARAMETERS_PER_LINK * ZEROG_DOF`
+/// `parameters` and `gravity`, without a model object: the model is built inside the
+/// controller's own storage (before the controller, which copies it, overwrites it), so a
+/// firmware needs no `ZerogModel*` storage for its init, 2.2 KB of RAM in `f32`.
+///
+/// # Safety
+/// As [`init`]; `parameters` and `gravity` null or pointing to that many readable values.
+// The seven arguments of the C entry points, and the law's constructor.
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn init_parameters<T, L, S, G>(
+    storage: *mut S,
+    parameters: *const T,
+    gravity: *const T,
+    mode: u32,
+    reference: *const ZerogReference<T>,
+    gains: *const G,
+    safety: *const ZerogSafety<T>,
+    law: impl FnOnce(&G) -> Result<L, ZerogStatus>,
+) -> ZerogStatus
+where
+    T: Real,
+    L: ControlLaw<T, ZEROG_DOF>,
+    S: Opaque<Value = FfiController<T, L>>,
+{
+    const {
+        assert!(size_of::<ResultSlot<Model<T, ZEROG_DOF>, ModelError>>() <= size_of::<S>());
+        assert!(align_of::<ResultSlot<Model<T, ZEROG_DOF>, ModelError>>() <= align_of::<S>());
+    }
+    let slot = match start(storage) {
+        Ok(slot) => slot,
+        Err(status) => return status,
+    };
+    let building = storage.cast::<ResultSlot<Model<T, ZEROG_DOF>, ModelError>>();
+    // SAFETY (all blocks): forwarded from the caller's contract; the storage holds a
+    // `ResultSlot` of the model (asserted above), no reference into it is alive, and the
+    // caller's arrays are checked before they are read.
+    let built = (|| {
+        check(parameters)?;
+        let gravity = unsafe { read_vector::<T, 3>(gravity)? };
+        unsafe { model_into(&mut (*building).result, parameters, gravity) };
+        Ok(())
+    })();
+    if let Err(status) = built {
+        return finish(slot, S::TAG, Err(status));
+    }
+    // `model_into` wrote the result. The model stays where it is, in the storage: `build`
+    // reads it (Controller::new copies it) before anything writes the controller there.
+    let model = match unsafe { (*building).result.assume_init_ref() } {
+        Ok(m) => m as *const Model<T, ZEROG_DOF>,
+        Err(e) => return finish(slot, S::TAG, Err((*e).into())),
+    };
+    finish(slot, S::TAG, unsafe {
+        build(slot, model, mode, reference, gains, safety, law)
+    })
+}
+
+/// Checks `storage` and clears its tag (so storage whose `_init` fails is refused
+/// afterwards rather than left holding the old object).
+fn start<S: Opaque>(storage: *mut S) -> Result<*mut Slot<S::Value>, ZerogStatus> {
+    const {
+        assert!(size_of::<Slot<S::Value>>() <= size_of::<S>());
+        assert!(align_of::<Slot<S::Value>>() <= align_of::<S>());
+    }
+    check(storage)?;
+    let slot = storage.cast::<Slot<S::Value>>();
+    // SAFETY: checked non-null and aligned; large enough (asserted above); the caller of
+    // the `_init` guarantees exclusive access. A raw write: the old contents may be anything.
+    unsafe { (&raw mut (*slot).tag).write(0) };
+    Ok(slot)
+}
+
+/// Sets `slot`'s tag to `tag` once `built` says its value is complete; the init's status.
+fn finish<V>(slot: *mut Slot<V>, tag: u64, built: Result<(), ZerogStatus>) -> ZerogStatus {
+    match built {
+        Ok(()) => {
+            // SAFETY: `slot` came from `start` (checked storage of the init's caller).
+            unsafe { (&raw mut (*slot).tag).write(tag) };
+            ZerogStatus::Ok
+        }
+        Err(status) => status,
+    }
+}
+
+/// Checks the descriptions and builds the controller on `model` into `slot`'s value. The
+/// model is a raw pointer, not a `&Model` argument: in `init_parameters` it lies inside the
+/// slot, and a reference argument would be assumed unaliased for the whole call, including
+/// the final write; the reference made here lives only while `Controller::new` runs.
+///
+/// # Safety
+/// `slot` from [`start`]; `model` points to a complete model that nothing writes until
+/// `Controller::new` returned; the other pointers as in [`init`].
+// Not inlined: in `init_parameters`, its frame (the controller's parts, 3.4 KB in `f32`) and
+// `model_into`'s (the model's, 2.1 KB) are then on the stack one after the other, not one on
+// top of the other.
+#[inline(never)]
+unsafe fn build<T, L, G>(
+    slot: *mut Slot<FfiController<T, L>>,
+    model: *const Model<T, ZEROG_DOF>,
+    mode: u32,
+    reference: *const ZerogReference<T>,
+    gains: *const G,
+    safety: *const ZerogSafety<T>,
+    law: impl FnOnce(&G) -> Result<L, ZerogStatus>,
+) -> Result<(), ZerogStatus>
+where
+    T: Real,
+    L: ControlLaw<T, ZEROG_DOF>,
+{
+    let mode = gravity_mode(mode)?;
+    // SAFETY (all blocks): the caller's contract.
+    let reference = AnyReference::new(unsafe { read_config(reference)? })?;
+    let law = law(unsafe { read_config(gains)? })?;
+    let safety = unsafe { read_config(safety)? }.config()?;
+    // A match, not `?`: `?` moves the kilobytes of controller once more on the stack.
+    match Controller::new(unsafe { &*model }, mode, reference, law, &safety) {
+        Ok(controller) => {
+            unsafe { (&raw mut (*slot).value).write(MaybeUninit::new(controller)) };
+            Ok(())
+        }
+        Err(e) => Err(e.into()),
     }
 }
 

@@ -4,15 +4,16 @@
 
 use core::mem::MaybeUninit;
 
-use zerog_dynamics::{Model, Real, Workspace, gravity_torque, inverse_dynamics};
+use zerog_dynamics::nalgebra::Vector3;
+use zerog_dynamics::{Joint, Model, ModelError, Real, Workspace, gravity_torque, inverse_dynamics};
 
-use crate::dimensions::{ZEROG_DOF, ZEROG_PARAMETERS_PER_LINK};
-use crate::generated_model::{generated_model, model_with_parameters};
-use crate::pointer::{check, read_array, read_vector, write_vector};
+use crate::dimensions::ZEROG_DOF;
+use crate::generated_model::{
+    generated_gravity, write_generated_joints, write_joints_with_parameters,
+};
+use crate::pointer::{check, read_vector, write_vector};
 use crate::status::{ZerogStatus, status_of};
-use crate::storage::{Opaque, ZerogModelF32, ZerogModelF64, initialise, value_mut};
-
-const PARAMETER_COUNT: usize = ZEROG_PARAMETERS_PER_LINK * ZEROG_DOF;
+use crate::storage::{Opaque, ZerogModelF32, ZerogModelF64, initialise_from, value_mut};
 
 /// What a model storage holds.
 #[derive(Clone, Debug)]
@@ -31,15 +32,56 @@ impl<T: Real, const N: usize> FfiModel<T, N> {
         }
     }
 
-    /// Writes `model` and a fresh workspace into `place`, field by field (no temporary of
-    /// the whole object on the stack).
-    fn write(place: &mut MaybeUninit<Self>, model: Model<T, N>) {
-        let p = place.as_mut_ptr();
-        // SAFETY: `p` is valid for writes; the fields are written without reading them.
+    /// Moves `model` into `value` and gives it a fresh workspace, field by field (no
+    /// temporary of the whole object on the stack). For [`initialise_from`]: `model` may lie
+    /// inside `value`'s bytes (it is moved before the workspace is written).
+    ///
+    /// # Safety
+    /// `model` points to a complete model, `value` is valid for writes.
+    unsafe fn place(model: *const Model<T, N>, value: *mut Self) {
+        // SAFETY: the caller's contract; `copy` is a memmove, so an overlap is allowed.
         unsafe {
-            (&raw mut (*p).model).write(model);
-            (&raw mut (*p).workspace).write(Workspace::new());
+            core::ptr::copy(model, &raw mut (*value).model, 1);
+            (&raw mut (*value).workspace).write(Workspace::new());
         }
+    }
+}
+
+/// A model constructor's outcome, as [`initialise_from`] has it written into the storage.
+type ModelResult<T> = Result<Model<T, ZEROG_DOF>, ModelError>;
+
+/// Writes `Model::new(joints, gravity)` to `out`. Not inlined, so that the result's stack
+/// temporary (0.9 KB in `f32`) exists only while it runs, not while the caller builds the
+/// joints (the compiler cannot return it straight into the caller's storage: it only does
+/// that into memory it knows to be writable, and a C caller's pointer is not).
+#[inline(never)]
+fn write_model<T: Real>(
+    out: &mut MaybeUninit<ModelResult<T>>,
+    joints: [Joint<T>; ZEROG_DOF],
+    gravity: Vector3<T>,
+) {
+    out.write(Model::new(joints, gravity));
+}
+
+/// Writes the model of the generated kinematics with the parameters at `parameters` and
+/// `gravity` to `out` (the model's or a controller's storage). Not inlined, and the joints
+/// built in a frame of their own: the joints are the only model-sized value on this frame,
+/// and `Model::new`'s result is in `write_model`'s.
+///
+/// # Safety
+/// `parameters` is non-null, aligned and points to `ZEROG_PARAMETERS_PER_LINK * ZEROG_DOF`
+/// readable values.
+#[inline(never)]
+pub(crate) unsafe fn model_into<T: Real>(
+    out: &mut MaybeUninit<ModelResult<T>>,
+    parameters: *const T,
+    gravity: Vector3<T>,
+) {
+    let mut joints = MaybeUninit::uninit();
+    // SAFETY: the caller's contract; `write_joints_with_parameters` writes every joint.
+    unsafe {
+        write_joints_with_parameters(&mut joints, parameters);
+        write_model(out, joints.assume_init(), gravity);
     }
 }
 
@@ -54,12 +96,20 @@ impl Opaque for ZerogModelF32 {
 }
 
 unsafe fn init<T: Real, S: Opaque<Value = FfiModel<T>>>(storage: *mut S) -> ZerogStatus {
-    // SAFETY: forwarded from the extern fn's contract.
+    // SAFETY: forwarded from the extern fn's contract; `place` gets what `initialise_from`
+    // promises, which is `FfiModel::place`'s contract.
     unsafe {
-        initialise(storage, |place| {
-            FfiModel::write(place, generated_model()?);
-            Ok(())
-        })
+        initialise_from(
+            storage,
+            |out| {
+                let mut joints = MaybeUninit::uninit();
+                write_generated_joints(&mut joints);
+                write_model(out, joints.assume_init(), generated_gravity());
+                Ok(())
+            },
+            ZerogStatus::from,
+            |model, value| FfiModel::place(model, value),
+        )
     }
 }
 
@@ -68,14 +118,19 @@ unsafe fn init_parameters<T: Real, S: Opaque<Value = FfiModel<T>>>(
     parameters: *const T,
     gravity: *const T,
 ) -> ZerogStatus {
-    // SAFETY: forwarded from the extern fn's contract.
+    // SAFETY (all blocks): forwarded from the extern fn's contract; `place` as in `init`.
     unsafe {
-        initialise(storage, |place| {
-            let parameters = read_array::<T, PARAMETER_COUNT>(parameters)?;
-            let gravity = read_array::<T, 3>(gravity)?;
-            FfiModel::write(place, model_with_parameters(&parameters, &gravity)?);
-            Ok(())
-        })
+        initialise_from(
+            storage,
+            |out| {
+                check(parameters)?;
+                let gravity = read_vector::<T, 3>(gravity)?;
+                model_into(out, parameters, gravity);
+                Ok(())
+            },
+            ZerogStatus::from,
+            |model, value| FfiModel::place(model, value),
+        )
     }
 }
 

@@ -32,19 +32,6 @@ pub(crate) unsafe fn read_vector<T: Scalar + Copy, const N: usize>(
     Ok(SVector::from(values))
 }
 
-/// Copies `N` values from `pointer` into an array.
-///
-/// # Safety
-/// As [`read_vector`].
-#[inline(always)]
-pub(crate) unsafe fn read_array<T: Copy, const N: usize>(
-    pointer: *const T,
-) -> Result<[T; N], ZerogStatus> {
-    check(pointer)?;
-    // SAFETY: checked non-null and aligned; the caller guarantees N readable values.
-    Ok(unsafe { pointer.cast::<[T; N]>().read() })
-}
-
 /// Borrows a configuration struct (all of whose bit patterns are valid: numbers and `u32`s).
 ///
 /// # Safety

@@ -114,38 +114,70 @@ pub struct Slot<V> {
     pub value: MaybeUninit<V>,
 }
 
-/// Builds a value into `storage`: `build` writes it in place (a controller is kilobytes: a
-/// temporary and a copy would double what an init needs of a small stack) and returns `Ok`
-/// only once it is complete. The tag is cleared first, so storage whose `_init` failed is
-/// refused afterwards rather than left holding the old object.
+/// The layout inside the storage while [`initialise_from`] (or a controller's init without a
+/// model object) runs: the tag, then a constructor's `Result`, over the bytes that hold the
+/// value afterwards.
+#[repr(C)]
+pub(crate) struct ResultSlot<V, E> {
+    pub(crate) tag: u64,
+    pub(crate) result: MaybeUninit<Result<V, E>>,
+}
+
+/// Builds a value into `storage` from a constructor that returns it (or its first part) in a
+/// `Result`, as the model's constructor does: `build` writes the constructor's `Result` into
+/// the storage itself, through the `&mut` it is given, and returns `Ok(())` (or refuses,
+/// having written nothing); on `Ok`, `place` moves the part from there to the slot's value (a
+/// `memmove` within the storage, onto itself when the `Result` keeps its payload at offset 0)
+/// and writes the value's other fields. Why: matching a
+/// returned `Result` and moving its `Ok` value into the storage costs a second copy of the
+/// value on the stack; written whole into the storage and matched there, the `Result` is
+/// copied once, from the stack temporary the constructor returned it into. (That temporary
+/// remains: the compiler returns a value straight into memory only when it knows the memory
+/// to be writable, a stack slot or a return slot, never through a C caller's pointer; a
+/// `build` that is not inlined keeps it out of the caller's frame.) The tag is cleared first,
+/// so storage whose `_init` failed is refused afterwards rather than left holding the old
+/// object.
 ///
 /// # Safety
 /// If `storage` is non-null and aligned, it must point to a writable `S` that no other call
-/// uses meanwhile.
-pub(crate) unsafe fn initialise<S: Opaque>(
+/// uses meanwhile. `build` must have written its `&mut` when it returns `Ok`. `place`, given a
+/// complete part and the slot's value (valid for writes, possibly overlapping the part), must
+/// move the part there (reading it before anything overwrites it) and complete the value.
+pub(crate) unsafe fn initialise_from<S: Opaque, P, E: Copy>(
     storage: *mut S,
-    build: impl FnOnce(&mut MaybeUninit<S::Value>) -> Result<(), ZerogStatus>,
+    build: impl FnOnce(&mut MaybeUninit<Result<P, E>>) -> Result<(), ZerogStatus>,
+    error: impl FnOnce(E) -> ZerogStatus,
+    place: impl FnOnce(*const P, *mut S::Value),
 ) -> ZerogStatus {
     const {
         assert!(size_of::<Slot<S::Value>>() <= size_of::<S>());
         assert!(align_of::<Slot<S::Value>>() <= align_of::<S>());
+        assert!(size_of::<ResultSlot<P, E>>() <= size_of::<S>());
+        assert!(align_of::<ResultSlot<P, E>>() <= align_of::<S>());
     }
     if let Err(status) = check(storage) {
         return status;
     }
-    let slot = storage.cast::<Slot<S::Value>>();
-    // SAFETY: checked non-null and aligned; the storage is large enough (asserted above) and
-    // the caller guarantees exclusive access. Raw writes: the old contents may be anything,
-    // and a MaybeUninit may hold any bytes.
-    unsafe { (&raw mut (*slot).tag).write(0) };
-    match build(unsafe { &mut (*slot).value }) {
-        Ok(()) => {
-            // SAFETY: as above; `build` initialised the value.
-            unsafe { (&raw mut (*slot).tag).write(S::TAG) };
-            ZerogStatus::Ok
-        }
-        Err(status) => status,
+    let building = storage.cast::<ResultSlot<P, E>>();
+    // SAFETY: checked non-null and aligned; the storage is large enough for either layout
+    // (asserted above) and the caller guarantees exclusive access. Raw writes and a
+    // MaybeUninit: the old contents may be anything.
+    unsafe { (&raw mut (*building).tag).write(0) };
+    if let Err(status) = build(unsafe { &mut (*building).result }) {
+        return status;
     }
+    // SAFETY: `build` returned `Ok`, so it wrote the `Result` (the caller's contract).
+    let part: *const P = match unsafe { (*building).result.assume_init_ref() } {
+        Ok(part) => part,
+        Err(e) => return error(*e),
+    };
+    let slot = storage.cast::<Slot<S::Value>>();
+    // SAFETY: `part` is complete (`build` returned it as `Ok`) and the slot's value is valid
+    // for writes (as above); `place` moves the part, so the `Result` it came from is dead
+    // storage afterwards, and completes the value, so the tag may be set.
+    place(part, unsafe { (&raw mut (*slot).value).cast::<S::Value>() });
+    unsafe { (&raw mut (*slot).tag).write(S::TAG) };
+    ZerogStatus::Ok
 }
 
 /// The value in initialised `storage`, for exclusive use.
