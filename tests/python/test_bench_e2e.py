@@ -147,6 +147,22 @@ def test_the_same_seed_gives_the_same_numbers(report, tmp_path):
     assert first == second
 
 
+def test_a_gains_file_sets_the_gains_it_names(tmp_path):
+    example = Path(__file__).resolve().parents[2] / "examples" / "bench-gains.toml"
+    out = tmp_path / "tuned"
+    argv = SHORT + ["--gains", str(example), "--controllers", "cascade,pd+", "--mode", "space", "--no-figures"]
+    assert main(argv + ["--out", str(out)]) == 0
+    gains = json.loads((out / "summary.json").read_text())["gains"]
+    assert set(gains) == {"cascaded_pd_plus", "pd_plus"}
+    assert gains["cascaded_pd_plus"]["position_kp"] == [40.0] * 6
+    assert gains["cascaded_pd_plus"]["velocity_kd"] == [200.0, 300.0, 65.0, 1.5, 1.3, 0.3]
+    # PD+ is not in the file: designed with the file's bandwidth, K_P / K_D = ω / (2ζ) = 15.
+    kp, kd = np.array(gains["pd_plus"]["kp"]), np.array(gains["pd_plus"]["kd"])
+    np.testing.assert_allclose(kp / kd, 15.0, rtol=1e-12)
+    record = channel_arrays(out / "records" / "cascaded_pd_plus_space.mcap")
+    assert len(record["/command"][0]) == 3000
+
+
 def write(path, text):
     path.write_text(text)
     return path

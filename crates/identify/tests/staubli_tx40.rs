@@ -190,8 +190,23 @@ fn evaluate(c: &[f64], base: &BaseParameters, est: &LeastSquaresEstimate) -> (f6
 }
 
 fn is_friction_or_drive(expression: &str) -> bool {
-    // The README's list: fv1–fv6, fs1–fs5, fvm6, fsm6 (fs6 and Iam6 are poorly identified
-    // in the reference itself, %σ 56 and 48).
+    // The README's list: fv1–fv6, fs1–fs5, fvm6, fsm6. fs6 and Iam6 are left out: they are
+    // noise-limited, not a modelling or processing difference. Measured (error vs reference,
+    // README processing unless stated):
+    // - Base: fs6 −5.5 % (our %σ 56, the reference's 56), Iam6 +32.8 % (ours 17 %σ, the
+    //   reference's 48 %σ): Iam6 is 0.0102 ± 0.0018 here vs 0.0077 ± 0.0037, 0.7 of the
+    //   reference's σ.
+    // - Ia6 (hypothesis: collinear with Iam6): our Ia6 is −0.0013 ± 0.0029, but FIGAROH's own
+    //   rank test (unpivoted QR in its column order, |R_kk| > 0.02) on these equations keeps
+    //   Ia6 with |R_kk| = 499 (max 1683), so its 60 does not come from collinearity; its run
+    //   had no Ia6 column. Leaving Ia6 out gives 60 base parameters, Iam6 +26.1 %, fs6
+    //   −5.9 %; FIGAROH's column set without Ia6 (Ia6 = −Iam6 in ours) gives Iam6 +36.4 %,
+    //   fs6 −2.8 % but Izz6 +94 %. No variant gives the reference's 48 %σ on Iam6.
+    // - Position filter 25 / 50 / 100 Hz: fs6 +6.4 / +0.8 / −5.5 %, Iam6 +32.5 / +29.9 /
+    //   +32.8 %. dq_lim6 0.05 / 0.1222 / 0.25 rad/s: fs6 −39 / −5.5 / +28 %, Iam6 +32.8 /
+    //   +32.8 / +33.4 % (fv6 −3.1 % at 0.25). fs6 swings by tens of % with any detail.
+    // - Coupling sign (Rq[5,4] = −N6): residual 0.0566 vs 0.0497, fs6 +658 %, fvm6 −279 %:
+    //   the README's convention (the FIGAROH script's red_q[5,4] = red_tau[4,5] = N6) is right.
     let name = expression.split_whitespace().next().unwrap_or("");
     (name.starts_with("fv") || name.starts_with("fs")) && name != "fs6"
 }

@@ -26,11 +26,11 @@ use crate::errors::{IdentifyError, guard};
 use crate::model::PyModel;
 use crate::references::{PyFourierTrajectory, fourier};
 
-pub(crate) fn identify_error(e: RustIdentifyError) -> PyErr {
+/// The Python exception for an identification error.
+fn identify_error(e: RustIdentifyError) -> PyErr {
+    // A missing file is refused before reading (FileNotFoundError); any other I/O failure
+    // is an OSError, everything else a bad experiment or option.
     match &e {
-        RustIdentifyError::Io { message, .. } if message.contains("not found") => {
-            PyFileNotFoundError::new_err(e.to_string())
-        }
         RustIdentifyError::Io { .. } => PyOSError::new_err(e.to_string()),
         _ => IdentifyError::new_err(e.to_string()),
     }
