@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v valgrind >/dev/null || { echo "valgrind is not installed (apt-get install valgrind)"; exit 1; }
 cargo build --release --no-default-features --example instruction_probe >/dev/null
-probe=target/release/examples/instruction_probe
+probe="${CARGO_TARGET_DIR:-target}/release/examples/instruction_probe"
 robots=("$@"); [ ${#robots[@]} -gt 0 ] || robots=(kr210 ur5 ur10)
 out=$(mktemp -d)
 count() { # algorithm robot scalar calls -> instructions inside measured_calls

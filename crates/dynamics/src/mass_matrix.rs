@@ -1,11 +1,12 @@
 //! The joint-space mass matrix `M(q)` by the composite-rigid-body algorithm, armature on the
 //! diagonal.
 
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{ArrayStorage, SMatrix, SVector, Vector3};
 
+use crate::inertia::BodyInertia;
 use crate::kinematics::joint_placements;
 use crate::model::{JointKind, Model};
-use crate::spatial::{cross, dot, rotate};
+use crate::spatial::{cross, rotate};
 use crate::{Real, Workspace};
 
 /// `M(q)`, symmetric positive definite for a physically consistent model.
@@ -19,55 +20,70 @@ pub fn mass_matrix<T: Real, const N: usize>(
 }
 
 /// CRBA on placements already in `ws` (forward dynamics shares them with its bias pass).
+///
+/// One sweep from the tip to the base. At body `i` the composite inertia of bodies `i..N` gives
+/// the force column `Ic·Sᵢ`; every column started so far is projected on `Sᵢ` (row `i` of the
+/// lower triangle), then all columns and the composite move one joint inward together. The
+/// columns are kept by component (`f[0][k]` is `f.x` of column `k`), so each joint's rotation
+/// kind is dispatched once per step rather than once per entry, and the columns, which do not
+/// depend on each other, interleave and vectorise instead of each walking its own chain.
+/// Columns not yet started are zero and cost a little arithmetic, not a branch: the cost does
+/// not depend on `q`.
 pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
     model: &Model<T, N>,
     ws: &mut Workspace<T, N>,
 ) -> SMatrix<T, N, N> {
-    // Composite inertias, tip to base, each in its own body frame.
+    // M by columns (nalgebra's storage order), filled as plain arrays: no bounds checks.
+    let mut lower = [[T::zero(); N]; N];
+    // Force and moment (about the current body's origin) of every column, in its axes.
+    let mut f = [[T::zero(); N]; 3];
+    let mut n = [[T::zero(); N]; 3];
+    // The composite of the bodies beyond the current one, already in its frame.
+    let mut outer = BodyInertia::zero();
     for i in (0..N).rev() {
-        let mut c = model.joint(i).body;
-        if i + 1 < N {
-            let child = ws.composite[i + 1].transformed_by_joint(
-                &ws.rotation[i + 1],
-                model.joint(i + 1),
-                &ws.translation[i + 1],
-            );
-            c = c.added(&child);
-        }
-        ws.composite[i] = c;
-    }
-    let mut m = SMatrix::<T, N, N>::zeros();
-    for i in 0..N {
         let joint = model.joint(i);
-        let c = &ws.composite[i];
+        let c = joint.body.added(&outer);
+        ws.composite[i] = c;
         let s = &joint.axis;
         // The spatial force Ic·Sᵢ, at body i's origin: for a unit rotation about s,
         // f = s × h, n = I s; for a unit translation along s, f = m s, n = h × s.
-        let (mut f, mut n): (Vector3<T>, Vector3<T>) = match joint.kind {
+        let (fi, ni): (Vector3<T>, Vector3<T>) = match joint.kind {
             JointKind::Revolute => (cross(s, &c.first_moment), rotate(&c.inertia, s)),
             JointKind::Prismatic => (s * c.mass, c.first_moment.cross(s)),
         };
-        m[(i, i)] = project(joint.kind, s, &f, &n) + joint.drive.armature;
-        // Carry the force inward and project it on every ancestor's axis.
-        for j in (0..i).rev() {
-            let e = &ws.rotation[j + 1];
-            let r = &ws.translation[j + 1];
-            let next = model.joint(j + 1);
-            f = e.apply(&next.rotation, &next.axis, &f);
-            n = e.apply(&next.rotation, &next.axis, &n) + cross(r, &f);
-            let ancestor = model.joint(j);
-            let v = project(ancestor.kind, &ancestor.axis, &f, &n);
-            m[(i, j)] = v;
-            m[(j, i)] = v;
+        for a in 0..3 {
+            f[a][i] = fi[a];
+            n[a][i] = ni[a];
+        }
+        // Sᵢ · (force column k) for every k, into column i (M is symmetric); rows above i are
+        // still zero there and are overwritten by the mirror below.
+        let p = match joint.kind {
+            JointKind::Revolute => n,
+            JointKind::Prismatic => f,
+        };
+        let column = &mut lower[i];
+        for k in 0..N {
+            column[k] = s.x * p[0][k] + s.y * p[1][k] + s.z * p[2][k];
+        }
+        column[i] += joint.drive.armature;
+        if i > 0 {
+            let e = &ws.rotation[i];
+            let r = &ws.translation[i];
+            e.apply_columns(&joint.rotation, &joint.axis, &mut f);
+            e.apply_columns(&joint.rotation, &joint.axis, &mut n);
+            for k in 0..N {
+                // n += r × f, as `cross` writes it.
+                n[0][k] += r.y * f[2][k] - r.z * f[1][k];
+                n[1][k] += r.z * f[0][k] - r.x * f[2][k];
+                n[2][k] += r.x * f[1][k] - r.y * f[0][k];
+            }
+            outer = c.transformed_by_joint(e, joint, r);
         }
     }
-    m
-}
-
-#[inline(always)]
-fn project<T: Real>(kind: JointKind, axis: &Vector3<T>, f: &Vector3<T>, n: &Vector3<T>) -> T {
-    match kind {
-        JointKind::Revolute => dot(axis, n),
-        JointKind::Prismatic => dot(axis, f),
+    for j in 0..N {
+        for k in j + 1..N {
+            lower[k][j] = lower[j][k];
+        }
     }
+    SMatrix::from_array_storage(ArrayStorage(lower))
 }

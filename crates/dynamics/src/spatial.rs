@@ -240,6 +240,51 @@ impl<T: Real> JointRotation<T> {
         self.turn(axis, &u, -self.sin)
     }
 
+    /// `E v` for `N` vectors stored by component (`v[0][k]`, `v[1][k]`, `v[2][k]` is
+    /// vector `k`): the joint's kind is dispatched once for all of them and the loop over
+    /// vectors is branch-free, so independent vectors interleave. Same rounding as
+    /// [`JointRotation::apply`].
+    #[inline(always)]
+    pub fn apply_columns<const N: usize>(
+        &self,
+        fixed: &Matrix3<T>,
+        axis: &Vector3<T>,
+        v: &mut [[T; N]; 3],
+    ) {
+        let (s, c) = (self.sin, self.cos);
+        let [x, y, z] = v;
+        match self.turn {
+            Turn::X => {
+                for k in 0..N {
+                    (y[k], z[k]) = (c * y[k] - s * z[k], s * y[k] + c * z[k]);
+                }
+            }
+            Turn::Y => {
+                for k in 0..N {
+                    (x[k], z[k]) = (c * x[k] + s * z[k], c * z[k] - s * x[k]);
+                }
+            }
+            Turn::Z => {
+                for k in 0..N {
+                    (x[k], y[k]) = (c * x[k] - s * y[k], s * x[k] + c * y[k]);
+                }
+            }
+            Turn::General => {
+                for k in 0..N {
+                    let t = self.turn(axis, &Vector3::new(x[k], y[k], z[k]), s);
+                    (x[k], y[k], z[k]) = (t.x, t.y, t.z);
+                }
+            }
+            Turn::None => {}
+        }
+        if !self.fixed_is_identity {
+            for k in 0..N {
+                let t = rotate(fixed, &Vector3::new(x[k], y[k], z[k]));
+                (x[k], y[k], z[k]) = (t.x, t.y, t.z);
+            }
+        }
+    }
+
     /// `E S Eᵀ` for a symmetric `S` (an inertia moved to the parent's axes).
     #[inline(always)]
     pub fn apply_symmetric(
@@ -248,15 +293,24 @@ impl<T: Real> JointRotation<T> {
         axis: &Vector3<T>,
         s: &Matrix3<T>,
     ) -> Matrix3<T> {
-        // E S Eᵀ = E (E S)ᵀ because S is symmetric: rotate the columns, then the rows.
-        let col = |k: usize| Vector3::new(s[(0, k)], s[(1, k)], s[(2, k)]);
-        let a0 = self.apply(fixed, axis, &col(0));
-        let a1 = self.apply(fixed, axis, &col(1));
-        let a2 = self.apply(fixed, axis, &col(2));
-        let r0 = self.apply(fixed, axis, &Vector3::new(a0.x, a1.x, a2.x));
-        let r1 = self.apply(fixed, axis, &Vector3::new(a0.y, a1.y, a2.y));
-        let r2 = self.apply(fixed, axis, &Vector3::new(a0.z, a1.z, a2.z));
-        Matrix3::from_columns(&[r0, r1, r2])
+        // E S Eᵀ = E (E S)ᵀ because S is symmetric: rotate the columns, then the rows, each
+        // three at once (one dispatch on the joint kind for each).
+        let mut a = [
+            [s[(0, 0)], s[(0, 1)], s[(0, 2)]],
+            [s[(1, 0)], s[(1, 1)], s[(1, 2)]],
+            [s[(2, 0)], s[(2, 1)], s[(2, 2)]],
+        ];
+        self.apply_columns(fixed, axis, &mut a);
+        // a[r][k] is (E S)[(r, k)]; its transpose holds the rows of E S as vectors.
+        let mut b = [
+            [a[0][0], a[1][0], a[2][0]],
+            [a[0][1], a[1][1], a[2][1]],
+            [a[0][2], a[1][2], a[2][2]],
+        ];
+        self.apply_columns(fixed, axis, &mut b);
+        Matrix3::new(
+            b[0][0], b[0][1], b[0][2], b[1][0], b[1][1], b[1][2], b[2][0], b[2][1], b[2][2],
+        )
     }
 
     /// The full matrix `E`.
