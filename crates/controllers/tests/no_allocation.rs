@@ -3,46 +3,19 @@
 //! control that the counter sees an allocation. Counting is per thread, so the test harness's
 //! own threads cannot disturb it.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use zerog_controllers::*;
 use zerog_dynamics::Model;
 use zerog_dynamics::nalgebra::SVector;
 
 type V6 = SVector<f64, 6>;
 
-struct Counting;
+#[path = "../../../tests/support/counting_allocator.rs"]
+mod counting_allocator;
 
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
-
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|n| n.get());
-    f();
-    ALLOCATIONS.with(|n| n.get()) - before
-}
+use counting_allocator::allocations_during;
 
 fn exercise<R: Reference<f64, 6>, L: ControlLaw<f64, 6>>(mut c: Controller<f64, 6, R, L>) -> usize {
-    allocations_in(|| {
+    allocations_during(|| {
         for k in 0..200 {
             let x = k as f64 * 1e-3;
             let q = V6::repeat(0.1 * x.sin());
@@ -62,7 +35,7 @@ fn exercise<R: Reference<f64, 6>, L: ControlLaw<f64, 6>>(mut c: Controller<f64, 
 #[test]
 fn no_step_allocates() {
     // Positive control: the counter works.
-    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
+    assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
 
     let model = Model::<f64, 6>::default_robot();
     let inertia = V6::from([2e3, 3e3, 650.0, 15.0, 13.0, 3.0]);
@@ -126,7 +99,7 @@ fn no_step_allocates() {
     );
 
     let quintic = QuinticMove::new(V6::zeros(), V6::repeat(1.0), 0.0, 2.0).unwrap();
-    let samples = allocations_in(|| {
+    let samples = allocations_during(|| {
         for k in 0..100 {
             std::hint::black_box(fourier.sample(k as f64 * 0.1));
             std::hint::black_box(quintic.sample(k as f64 * 0.1));
