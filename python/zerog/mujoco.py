@@ -121,18 +121,29 @@ class PlantConfig:
         )
 
 
-def torque_scale(model: Model, samples: int = 200, seed: int = 0) -> np.ndarray:
-    """Per joint, ``max |G_i(q)| + M_ii(q) · 1 rad/s²`` over random configurations within the
-    limits (±π where unbounded): the size of the torques the arm needs, which sets the size
-    of the derived friction and armature."""
+def _random_configurations(model: Model, samples: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     limits = model.position_limits
     low = np.where(np.isfinite(limits[:, 0]), limits[:, 0], -math.pi)
     high = np.where(np.isfinite(limits[:, 1]), limits[:, 1], math.pi)
-    q = rng.uniform(low, high, size=(samples, model.dof))
+    q: np.ndarray = rng.uniform(low, high, size=(samples, model.dof))
+    return q
+
+
+def inertia_scale(model: Model, samples: int = 200, seed: int = 0) -> np.ndarray:
+    """Per joint, ``max M_ii(q)`` over random configurations within the limits."""
+    m = model.mass_matrix(_random_configurations(model, samples, seed))
+    scale: np.ndarray = np.einsum("tii->ti", m).max(axis=0)
+    return scale
+
+
+def torque_scale(model: Model, samples: int = 200, seed: int = 0) -> np.ndarray:
+    """Per joint, ``max |G_i(q)| + M_ii(q) · 1 rad/s²`` over random configurations within the
+    limits (±π where unbounded): the size of the torques the arm needs, which sets the size
+    of the derived friction."""
+    q = _random_configurations(model, samples, seed)
     g = np.abs(model.gravity_torque(q)).max(axis=0)
-    m = model.mass_matrix(q)
-    scale: np.ndarray = g + np.einsum("tii->ti", m).max(axis=0)
+    scale: np.ndarray = g + inertia_scale(model, samples, seed)
     return scale
 
 
@@ -201,11 +212,11 @@ class Plant:
         self.joint_names = nominal.joint_names
         scale = torque_scale(nominal)
         # Derived friction: dry friction 2 % and viscous friction 2 % per rad/s of each
-        # joint's torque scale, armature 10 % of its inertia scale: industrial-arm sizes.
+        # joint's torque scale, armature 10 % of its largest inertia: industrial-arm sizes.
         derived = {
             "damping": 0.02 * scale,
             "frictionloss": 0.02 * scale,
-            "armature": 0.1 * (scale - np.abs(nominal.gravity_torque(np.zeros(self.dof)))).clip(min=0),
+            "armature": 0.1 * inertia_scale(nominal),
         }
         if urdf_text == DEFAULT_ROBOT_URDF and base is None and tip is None:
             derived = {k: np.array(v) for k, v in DEFAULT_ROBOT_DRIVES.items() if k != "torque_limit"}
@@ -281,9 +292,10 @@ class Plant:
                 motor.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         return spec.compile()
 
-    def reset(self, q: np.ndarray, qd: Optional[np.ndarray] = None) -> None:
+    def reset(self, q: np.ndarray, qd: Optional[np.ndarray] = None, torque: Optional[np.ndarray] = None) -> None:
         """Puts the arm at rest (or moving at ``qd``) at ``q``; the encoder reads it exactly,
-        the delay line holds zero torque and the noise restarts from the seed."""
+        the delay line holds ``torque`` (default zero; the torque that held the arm before
+        the run, for a start without a sag) and the noise restarts from the seed."""
         mujoco.mj_resetData(self.model, self.data)
         q = np.asarray(q, dtype=float)
         qd = np.zeros(self.dof) if qd is None else np.asarray(qd, dtype=float)
@@ -302,6 +314,8 @@ class Plant:
         self._applied = np.empty(self.dof)
         # The delay line: a ring of delay + 1 torques, written delay steps ahead of the read.
         self._queue = np.zeros((self.config.delay_steps + 1, self.dof))
+        if torque is not None:
+            self._queue[:] = np.asarray(torque, dtype=float)
         self._head = 0
         alpha = (
             1.0

@@ -16,7 +16,15 @@ from mcap.reader import make_reader
 from zerog.bench import main
 
 SHORT = ["--duration", "3", "--excitation-iterations", "3", "--excitation-fundamental", "1.0"]
-TABLES = ["max |e| [rad]", "RMS e [rad]", "RMS torque [N m]", "max |torque| [N m]", "saturated samples [count]"]
+TABLES = [
+    "max |e| [rad]",
+    "time of max |e| [s]",
+    "max |e| while moving (desired speed >= 5 % of its peak) [rad]",
+    "RMS e [rad]",
+    "RMS torque [N m]",
+    "max |torque| [N m]",
+    "saturated samples [count]",
+]
 TITLES = {"PD+": "pd_plus", "VS": "variable_structure", "cascaded PD+": "cascaded_pd_plus", "computed torque": "computed_torque"}
 
 
@@ -88,6 +96,16 @@ def test_the_tables_are_what_the_records_say(report):
         np.testing.assert_allclose(tables["RMS e [rad]"][(controller, mode)], np.sqrt((e * e).mean(axis=0)), rtol=5e-4)
         np.testing.assert_allclose(tables["RMS torque [N m]"][(controller, mode)], np.sqrt((tau * tau).mean(axis=0)), rtol=5e-4)
         np.testing.assert_allclose(tables["max |torque| [N m]"][(controller, mode)], np.abs(tau).max(axis=0), rtol=5e-4)
+        np.testing.assert_allclose(
+            tables["time of max |e| [s]"][(controller, mode)], t_ref[np.abs(e).argmax(axis=0)] * 1e-9, rtol=5e-4
+        )
+        speed = np.abs(reference["qd"])
+        moving = np.where(speed >= 0.05 * speed.max(axis=0), np.abs(e), 0.0).max(axis=0)
+        np.testing.assert_allclose(
+            tables["max |e| while moving (desired speed >= 5 % of its peak) [rad]"][(controller, mode)], moving, rtol=5e-4
+        )
+        saturated = np.asarray(command["saturated"], bool).sum(axis=0)
+        np.testing.assert_array_equal(tables["saturated samples [count]"][(controller, mode)], saturated)
         assert len(t_ref) == 3000  # 3 s at 1 kHz
 
 
@@ -115,21 +133,45 @@ def test_the_command_channel_has_the_torque_parts(report):
     assert np.all(command["switching"] == 0.0) and np.any(command["feedback"] != 0.0)
 
 
-def test_the_paper_claims_are_reported_with_their_evidence(report):
+def test_the_paper_claims_follow_from_the_runs(report):
     summary = json.loads((report / "summary.json").read_text())
-    claims = {c["claim"]: c for c in summary["claims"]}
-    assert len(claims) == 5
-    for claim in claims.values():
-        assert isinstance(claim["holds"], bool) and "rad" in claim["evidence"]
-    text = (report / "report.md").read_text()
-    for claim in claims.values():
-        assert claim["claim"] in text
-    if not all(c["holds"] for c in claims.values()):
-        assert "A claim that does not hold is reported as measured" in text
-    assert summary["verdict"].startswith("Take ")
-    assert summary["ranking"]["space"][0] in summary["verdict"] or any(
-        title in summary["verdict"] for title in TITLES
+    runs = {(r["controller"], r["mode"]): r for r in summary["runs"]}
+    worst = {c: max(runs[(c, "ground")]["max_error"]) for c in TITLES.values()}
+    claims = {c["claim"]: c["holds"] for c in summary["claims"]}
+    assert claims["cascaded PD+ keeps every joint within ±8e-3 rad"] == (worst["cascaded_pd_plus"] <= 8e-3)
+    assert claims["VS keeps every joint within ±2e-2 rad"] == (worst["variable_structure"] <= 2e-2)
+    assert claims["PD+ keeps every joint within ±2e-2 rad"] == (worst["pd_plus"] <= 2e-2)
+
+    def compared(a, b):  # as the report decides: within 5 % is not resolved
+        return None if abs(b - a) < 0.05 * abs(b) else a < b
+
+    vs, pd = runs[("variable_structure", "ground")]["rms_error"][2], runs[("pd_plus", "ground")]["rms_error"][2]
+    assert claims["VS tracks joint 3 better than PD+ (RMS error)"] == compared(vs, pd)
+    single = min(worst["variable_structure"], worst["pd_plus"])
+    assert claims["cascaded PD+ tracks better than the single-loop VS and PD+"] == compared(
+        worst["cascaded_pd_plus"], single
     )
+    text = (report / "report.md").read_text()
+    for claim in summary["claims"]:
+        assert claim["claim"] in text and "rad" in claim["evidence"]
+    if any(c["holds"] is False for c in summary["claims"]):
+        assert "A claim that does not hold is reported as measured" in text
+
+
+def test_the_verdict_names_the_best_controller_in_space(report):
+    summary = json.loads((report / "summary.json").read_text())
+    space = {r["controller"]: max(r["max_error"]) for r in summary["runs"] if r["mode"] == "space"}
+    best = min(space, key=space.get)
+    title = {v: k for k, v in TITLES.items()}[best]
+    assert summary["verdict"].startswith(f"Take {title}:")
+    assert summary["ranking"]["space"][0][0] == best
+    # Tiers: each controller within 5 % of its tier's best, each tier's best more than 5 %
+    # behind the previous tier's.
+    tiers = summary["ranking"]["space"]
+    for tier in tiers:
+        assert all(space[c] <= 1.05 * space[tier[0]] for c in tier)
+    for previous, tier in zip(tiers, tiers[1:]):
+        assert space[tier[0]] > 1.05 * space[previous[0]]
 
 
 def test_the_same_seed_gives_the_same_numbers(report, tmp_path):
@@ -145,6 +187,11 @@ def test_the_same_seed_gives_the_same_numbers(report, tmp_path):
             r.pop("real_time_factor")
             r.pop("median_step_seconds")
     assert first == second
+    # ... and another seed other numbers (the noise, the trajectories and the plant's start).
+    other = tmp_path / "other"
+    assert main(SHORT + ["--out", str(other), "--seed", "8", "--no-figures", "--controllers", "pd+", "--mode", "ground"]) == 0
+    third = json.loads((other / "summary.json").read_text())
+    assert third["runs"][0]["max_error"] != next(r for r in first["runs"] if r["controller"] == "pd_plus")["max_error"]
 
 
 def test_a_gains_file_sets_the_gains_it_names(tmp_path):
@@ -168,6 +215,28 @@ def write(path, text):
     return path
 
 
+def write_bytes(path, data):
+    path.write_bytes(data)
+    return path
+
+
+def _massless_tip():
+    """The default robot with link_6's <inertial> removed: zerog loads it (a massless body is
+    a valid URDF), MuJoCo refuses a moving body without mass."""
+    import xml.etree.ElementTree as ET
+
+    import zerog
+
+    root = ET.fromstring(zerog.DEFAULT_ROBOT_URDF)
+    link = next(l for l in root.findall("link") if l.get("name") == "link_6")
+    for inertial in link.findall("inertial"):
+        link.remove(inertial)
+    return ET.tostring(root, encoding="unicode")
+
+
+MASSLESS_TIP = _massless_tip()
+
+
 @pytest.mark.parametrize(
     "args, words",
     [
@@ -179,6 +248,12 @@ def write(path, text):
         (lambda tmp: ["--gains", str(write(tmp / "g.toml", "[lqr]\nq = 1\n"))], "unknown section"),
         (lambda tmp: ["--out", str(write(tmp / "afile", "")) + "/report"], "not writable"),
         (lambda tmp: ["--controllers", "pid"], "controller 'pid'"),
+        (lambda tmp: ["--controllers", "pd+,pd"], "each at most once"),
+        (lambda tmp: ["--seed", "-1"], "seed: expected an integer in [0, 2^63)"),
+        (lambda tmp: ["--excitation-fundamental", "50"], "excitation fundamental: expected a frequency in (0, 2]"),
+        (lambda tmp: ["--gains", str(write(tmp / "g.toml", "[design]\nbandwidth = true\n"))], "bandwidth must be a finite number > 0"),
+        (lambda tmp: ["--urdf", str(write(tmp / "massless.urdf", MASSLESS_TIP))], "makes no MuJoCo plant"),
+        (lambda tmp: ["--urdf", str(write_bytes(tmp / "binary.urdf", b"\xff\xfe<robot"))], "cannot be read as text"),
     ],
 )
 def test_bad_input_is_one_line_before_any_work(args, words, tmp_path):

@@ -87,6 +87,21 @@ def test_quantisation_and_velocity_are_what_was_set():
         previous = q
 
 
+def test_the_drive_velocity_is_a_first_order_low_pass_of_the_encoder_difference():
+    cutoff = 250.0
+    config = PlantConfig(encoder_counts=0, position_noise=0.0, velocity_cutoff=cutoff, torque_limit=1e9)
+    plant = Plant(config=config)
+    alpha = 1 - math.exp(-2 * math.pi * cutoff * config.timestep)
+    previous, filtered = plant.measure()
+    for _ in range(100):
+        plant.step(np.full(plant.dof, 300.0))
+        q, qd = plant.measure()
+        expected = (1 - alpha) * filtered + alpha * (q - previous) / config.timestep
+        np.testing.assert_allclose(qd, expected, rtol=1e-12, atol=1e-15)
+        previous, filtered = q, qd
+    assert np.any(np.abs(qd) > 1e-3)  # the arm moved: the recursion was exercised
+
+
 def test_noise_has_the_set_size():
     config = PlantConfig(encoder_counts=0, position_noise=1e-3, torque_limit=1e9, seed=5)
     plant = Plant(config=config)

@@ -178,3 +178,21 @@ def test_infeasible_excitation_options_name_the_option(model):
         zerog.design_excitation(model, harmonics=1)
     with pytest.raises(ValueError, match="objective"):
         zerog.design_excitation(model, objective="best")
+
+
+@pytest.mark.parametrize(
+    "call, words",
+    [
+        (lambda m, e: zerog.identify(m, e, border=-1), "border: expected an integer >= 0, got -1"),
+        (lambda m, e: zerog.identify(m, e, position_filter=(-4, 5.0)), "position_filter order"),
+        (lambda m, e: zerog.design_excitation(m, max_iterations=-1), "max_iterations: expected an integer >= 0"),
+        (lambda m, e: zerog.design_excitation(m, seed=-3), "seed: expected an integer >= 0"),
+        (lambda m, e: zerog.physical_consistency(m, -10), "configurations: expected an integer >= 0"),
+        (lambda m, e: e.slice(-1, 3), "start: expected an integer >= 0"),
+    ],
+)
+def test_negative_counts_are_value_errors(model, call, words):
+    experiment = zerog.Experiment(np.arange(10) * 0.01, np.zeros((10, 6)), tau=np.zeros((10, 6)))
+    with pytest.raises(ValueError) as info:
+        call(model, experiment)
+    assert words in str(info.value)

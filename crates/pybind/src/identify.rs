@@ -36,6 +36,14 @@ fn identify_error(e: RustIdentifyError) -> PyErr {
     }
 }
 
+/// A count argument: Python gives an `int`, which may be negative (`ValueError`, not the
+/// `OverflowError` an unsigned conversion raises).
+fn count(value: i64, name: &str) -> PyResult<usize> {
+    usize::try_from(value).map_err(|_| {
+        PyValueError::new_err(format!("{name}: expected an integer >= 0, got {value}"))
+    })
+}
+
 /// The compiled `Model<f64, N>` inside a Python model (`N` is its joint count).
 fn compiled<const N: usize>(model: &dyn AnyModel) -> &Model<f64, N> {
     model
@@ -182,8 +190,9 @@ impl PyExperiment {
     }
 
     /// Samples `start..stop` (Python slice semantics without steps or negative indices).
-    fn slice(&self, start: usize, stop: usize) -> PyResult<Self> {
+    fn slice(&self, start: i64, stop: i64) -> PyResult<Self> {
         guard(|| {
+            let (start, stop) = (count(start, "start")?, count(stop, "stop")?);
             if start >= stop || stop > self.record.len() {
                 return Err(PyValueError::new_err(format!(
                     "slice: expected 0 <= start < stop <= {}, got {start}..{stop}",
@@ -697,10 +706,10 @@ pub(crate) fn identify(
     py: Python<'_>,
     model: PyRef<'_, PyModel>,
     experiment: PyRef<'_, PyExperiment>,
-    position_filter: Option<(usize, f64)>,
-    border: usize,
-    decimation: usize,
-    decimation_filter_order: usize,
+    position_filter: Option<(i64, f64)>,
+    border: i64,
+    decimation: i64,
+    decimation_filter_order: i64,
     velocity_threshold: Option<Vec<f64>>,
     rank_tolerance: Option<f64>,
     torque_offsets: bool,
@@ -723,12 +732,16 @@ pub(crate) fn identify(
         if let Some(t) = rank_tolerance {
             base.relative_tolerance = t;
         }
+        let position_filter = match position_filter {
+            Some((order, cutoff)) => Some((count(order, "position_filter order")?, cutoff)),
+            None => None,
+        };
         let options = IdentificationOptions {
             processing: processing(
                 position_filter,
-                border,
-                decimation,
-                decimation_filter_order,
+                count(border, "border")?,
+                count(decimation, "decimation")?,
+                count(decimation_filter_order, "decimation_filter_order")?,
                 velocity_threshold,
             ),
             base,
@@ -759,11 +772,13 @@ pub(crate) fn identify(
 pub(crate) fn physical_consistency_report<'py>(
     py: Python<'py>,
     model: PyRef<'_, PyModel>,
-    configurations: usize,
-    seed: u64,
+    configurations: i64,
+    seed: i64,
     tolerance: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
+        let configurations = count(configurations, "configurations")?;
+        let seed = count(seed, "seed")? as u64;
         let dof = model.inner.dof();
         let inner = &*model.inner;
         let report = py.detach(|| {
@@ -980,17 +995,23 @@ pub(crate) fn design_excitation_trajectory(
     py: Python<'_>,
     model: PyRef<'_, PyModel>,
     fundamental: f64,
-    harmonics: usize,
+    harmonics: i64,
     limits: Option<&Bound<'_, PyAny>>,
-    grid_points: usize,
+    grid_points: i64,
     margin: f64,
-    max_iterations: usize,
+    max_iterations: i64,
     step_bound: f64,
     objective: &str,
-    seed: u64,
+    seed: i64,
     verbose: bool,
 ) -> PyResult<PyExcitationDesign> {
     guard(|| {
+        let (harmonics, grid_points) = (
+            count(harmonics, "harmonics")?,
+            count(grid_points, "grid_points")?,
+        );
+        let max_iterations = count(max_iterations, "max_iterations")?;
+        let seed = count(seed, "seed")? as u64;
         let dof = model.inner.dof();
         let limits = limits_from_python(limits, &*model.inner)?;
         let options = ExcitationOptions {

@@ -23,11 +23,14 @@ __all__ = ["BenchError", "BenchOptions", "BenchResult", "main", "run"]
 def run(options: BenchOptions, progress: Callable[[str], None] = print) -> BenchResult:
     """The whole bench: checks, runs, report. Returns the result (``result.report_path``)."""
     prepared = prepare(options)
-    result = run_bench(prepared, progress)
+    try:
+        result = run_bench(prepared, progress)
+    except ValueError as e:
+        # Identification or a controller refusing what the run produced (an experiment
+        # that does not excite every parameter, ...): one line, not a traceback.
+        raise BenchError(f"the run stopped: {e}") from None
     progress("[4/5] report: tables, figures and records")
-    start = time.perf_counter()
     write_report(result)
-    result.timings["report"] = time.perf_counter() - start
     return result
 
 
@@ -90,13 +93,18 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         result = run(options, progress=lambda line: print(line, flush=True))
     except BenchError as e:
-        print(f"zerog bench: {e}", file=sys.stderr)
+        # One line whatever the cause (MuJoCo's compiler errors span several).
+        message = "; ".join(line.strip() for line in str(e).splitlines() if line.strip())
+        print(f"zerog bench: {message}", file=sys.stderr)
         return 2
     print(f"[5/5] verdict ({time.perf_counter() - start:.0f} s in all)")
-    for mode, order in result.ranking.items():
-        print(f"      ranking, {mode}: " + " > ".join(order))
+    for mode, tiers in result.ranking.items():
+        print(f"      ranking, {mode}: " + " > ".join(" = ".join(t) for t in tiers))
+    answer = {True: "holds", False: "does NOT hold", None: "not resolved"}
     for claim in result.claims:
-        print(f"      paper: {claim['claim']}: {'holds' if claim['holds'] else 'does NOT hold'} ({claim['evidence']})")
+        print(f"      paper: {claim['claim']}: {answer[claim['holds']]} ({claim['evidence']})")
+    for warning in result.warnings:
+        print(f"      warning: {warning}")
     print(result.verdict)
     print(f"report: {result.report_path}")
     return 0

@@ -16,7 +16,8 @@ test trajectory (the identified model's mass matrix, armature included):
 A gains file has any of the sections ``design`` (``bandwidth``, ``damping``,
 ``upsilon_factor``, ``boundary_layer``), ``pd_plus``, ``variable_structure``,
 ``cascaded_pd_plus``, ``computed_torque``; a controller section replaces the designed gains
-of that controller and must give all of its required keys. Gains are a number (every joint)
+of that controller and must give all of its required keys; an optional key it leaves out
+keeps its designed value (``boundary_layer = 0`` is the pure sign of eq. 22). Gains are a number (every joint)
 or one number per joint.
 """
 
@@ -96,6 +97,8 @@ def controller_name(name: str) -> str:
 
 
 def _gain(value: Any, where: str, dof: int) -> np.ndarray:
+    if isinstance(value, bool) or (isinstance(value, list) and any(isinstance(v, bool) for v in value)):
+        raise GainsError(f"{where}: expected a number or {dof} numbers, got {value!r}")
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -116,7 +119,10 @@ def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[s
     path = Path(path)
     if not path.is_file():
         raise GainsError(f"gains file {str(path)!r} does not exist")
-    text = path.read_text()
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        raise GainsError(f"gains file {str(path)!r} cannot be read as text: {e}") from None
     try:
         if path.suffix.lower() == ".toml":
             try:
@@ -144,7 +150,7 @@ def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[s
             for key, value in body.items():
                 if key not in _DESIGN_KEYS:
                     raise GainsError(f"{where}: unknown key {key!r} (expected {', '.join(_DESIGN_KEYS)})")
-                if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                     raise GainsError(f"{where}: {key} must be a finite number > 0, got {value!r}")
                 values[key] = float(value)
             rule = DesignRule(**values)
@@ -165,7 +171,7 @@ def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[s
                     raise GainsError(f"{where}: velocity_feedforward must be 'desired' or 'off', got {value!r}")
                 gains[key] = value
             elif key == "derivative_filter_time":
-                if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                     raise GainsError(f"{where}: derivative_filter_time must be a number >= 0 s, got {value!r}")
                 gains[key] = float(value)
             else:
@@ -219,7 +225,10 @@ def design_gains(
         "computed_torque": {"kp": np.full(len(inertia), w * w), "kd": np.full(len(inertia), 2 * z * w)},
     }
     for name, gains in (explicit or {}).items():
-        merged = dict(designed[name]) if name == "cascaded_pd_plus" else {}
+        # The file's keys replace the designed ones; an optional key it leaves out (the VS
+        # boundary layer, the cascade's filter) keeps its designed value.
+        required, _ = _KEYS[name]
+        merged = {k: v for k, v in designed[name].items() if k not in required}
         merged.update(gains)
         designed[name] = merged
     return designed

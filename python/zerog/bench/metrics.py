@@ -12,12 +12,22 @@ import numpy as np
 from ..records import Record
 
 
+#: The fraction of a joint's peak desired speed above which it counts as moving.
+MOVING = 0.05
+
+
 @dataclass(frozen=True)
 class TrackingMetrics:
-    """Per joint: ``max |e|`` [rad], RMS of ``e`` [rad], RMS and peak of the commanded
-    torque [N m], samples with the torque saturated; and the faulted samples."""
+    """Per joint: ``max |e|`` [rad] and when it happened [s], RMS of ``e`` [rad], RMS and peak
+    of the commanded torque [N m], samples with the torque saturated; and the faulted
+    samples."""
 
     max_error: np.ndarray
+    max_error_time: np.ndarray
+    #: ``max |e_j|`` over the samples where joint j's desired speed is at least
+    #: ``MOVING`` of its peak: tracking, without the starts and stops at rest, where dry
+    #: friction rather than the control law sets the error.
+    moving_max_error: np.ndarray
     rms_error: np.ndarray
     rms_torque: np.ndarray
     max_torque: np.ndarray
@@ -32,6 +42,8 @@ class TrackingMetrics:
     def to_dict(self) -> Dict[str, List[float]]:
         return {
             "max_error": self.max_error.tolist(),
+            "max_error_time": self.max_error_time.tolist(),
+            "moving_max_error": self.moving_max_error.tolist(),
             "rms_error": self.rms_error.tolist(),
             "rms_torque": self.rms_torque.tolist(),
             "max_torque": self.max_torque.tolist(),
@@ -46,8 +58,12 @@ def tracking_metrics(record: Record) -> TrackingMetrics:
         raise ValueError("tracking_metrics: the record has no reference, command or status channel")
     e = record.reference.q - record.joint_state.q
     tau = record.command.tau
+    speed = np.abs(record.reference.qd)
+    moving = speed >= MOVING * speed.max(axis=0)
     return TrackingMetrics(
         max_error=np.abs(e).max(axis=0),
+        max_error_time=record.reference.t[np.abs(e).argmax(axis=0)],
+        moving_max_error=np.where(moving, np.abs(e), 0.0).max(axis=0),
         rms_error=np.sqrt(np.mean(e * e, axis=0)),
         rms_torque=np.sqrt(np.mean(tau * tau, axis=0)),
         max_torque=np.abs(tau).max(axis=0),

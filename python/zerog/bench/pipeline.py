@@ -94,20 +94,32 @@ def prepare(options: BenchOptions) -> Prepared:
         path = Path(options.urdf)
         if not path.is_file():
             raise BenchError(f"URDF {str(path)!r} does not exist")
-        urdf_text = path.read_text()
+        try:
+            urdf_text = path.read_text()
+        except (OSError, UnicodeDecodeError) as e:
+            raise BenchError(f"URDF {str(path)!r} cannot be read as text: {e}") from None
     try:
         model = Model.from_urdf_string(urdf_text, base=options.base, tip=options.tip)
     except ValueError as e:
         raise BenchError(f"URDF {str(options.urdf or 'default robot')!r} does not load: {e}") from None
     unknown = [c for c in options.controllers if c not in CONTROLLERS]
+    if len(set(options.controllers)) != len(options.controllers):
+        raise BenchError(f"controllers: each at most once, got {list(options.controllers)}")
     if unknown or not options.controllers:
         raise BenchError(f"controllers: expected some of {', '.join(CONTROLLERS)}, got {list(options.controllers)}")
     if not options.modes or any(m not in MODES for m in options.modes):
         raise BenchError(f"modes: expected ground and/or space, got {list(options.modes)}")
     if not (math.isfinite(options.duration) and options.duration >= 1.0):
         raise BenchError(f"duration: expected at least 1 s, got {options.duration}")
-    if not (math.isfinite(options.excitation_fundamental) and options.excitation_fundamental > 0):
-        raise BenchError(f"excitation fundamental: expected a frequency > 0 rad/s, got {options.excitation_fundamental}")
+    # The processing is fixed (a 5 Hz position filter, 0.5 s borders, 100 Hz after
+    # decimation): the excitation's fifth harmonic must stay well below 5 Hz and one period
+    # well above the borders, hence w_f <= 2 rad/s (5 w_f = 1.6 Hz, period >= 3.1 s).
+    if not (math.isfinite(options.excitation_fundamental) and 0 < options.excitation_fundamental <= 2.0):
+        raise BenchError(
+            f"excitation fundamental: expected a frequency in (0, 2] rad/s, got {options.excitation_fundamental}"
+        )
+    if not 0 <= options.seed < 2**63:
+        raise BenchError(f"seed: expected an integer in [0, 2^63), got {options.seed}")
     if options.excitation_iterations < 0:
         raise BenchError(f"excitation iterations: expected >= 0, got {options.excitation_iterations}")
     if options.payload is not None and not (math.isfinite(options.payload) and options.payload > 0):
@@ -119,11 +131,20 @@ def prepare(options: BenchOptions) -> Prepared:
             rule, explicit = read_gains_file(Path(options.gains), model.dof)
         except ValueError as e:
             raise BenchError(str(e)) from None
+    try:
+        # MuJoCo may refuse what zerog loads (a moving body without mass): found now, not
+        # after the excitation design.
+        Plant(urdf_text, PlantConfig(), base=options.base, tip=options.tip)
+    except ValueError as e:
+        raise BenchError(f"URDF {str(options.urdf or 'default robot')!r} makes no MuJoCo plant: {e}") from None
     out = Path(options.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        (out / "records").mkdir(exist_ok=True)
-        (out / "figures").mkdir(exist_ok=True)
+        for folder, pattern in (("records", "*.mcap"), ("figures", "*.png")):
+            (out / folder).mkdir(exist_ok=True)
+            # A previous run's files would mix with this run's: only the bench's own go.
+            for stale in (out / folder).glob(pattern):
+                stale.unlink()
         with tempfile.NamedTemporaryFile(dir=out, prefix=".zerog-write-check"):
             pass
     except OSError as e:
@@ -159,10 +180,13 @@ class BenchResult:
     test_reference: Any
     runs: List[ControllerRun]
     timings: Dict[str, float]
-    ranking: Dict[str, List[str]] = field(default_factory=dict)
+    warnings: List[str] = field(default_factory=list)
+    ranking: Dict[str, List[List[str]]] = field(default_factory=dict)
     verdict: str = ""
     claims: List[Dict[str, Any]] = field(default_factory=list)
     report_path: Optional[Path] = None
+    #: `time.perf_counter()` when the run started, for the total in the timings.
+    started: float = 0.0
 
 
 def _controller(name: str, model: Model, reference: Any, gains: Dict[str, Any], mode: Mode, limit: np.ndarray) -> Any:
@@ -210,21 +234,21 @@ def _excitation_run(
     model: Model,
     reference: Any,
     period: float,
-    rule: DesignRule,
     limit: np.ndarray,
     name: str,
     notes: Dict[str, str],
 ) -> Run:
     """PD+ on the URDF's model tracking an excitation trajectory for one period. Its gains
-    are designed on the URDF's inertia plus the motors' armature (their data sheets, which
-    a commissioning engineer has before any identification): without the armature a
-    wrist joint's gains would be too weak to break its dry friction loose."""
+    are designed by the default rule (the user's rule is for the controllers compared, not
+    for the identification data) on the URDF's inertia plus the motors' armature (their data
+    sheets, which a commissioning engineer has before any identification): without the
+    armature a wrist joint's gains would be too weak to break its dry friction loose."""
     t = np.arange(0.0, period, plant.config.timestep)
     q_d = reference.sample(t)[0]
     inertia = joint_inertia(model, q_d) + plant.armature
-    gains = design_gains(inertia, np.zeros(model.dof), rule)["pd_plus"]
+    gains = design_gains(inertia, np.zeros(model.dof), DesignRule())["pd_plus"]
     controller = PdPlus(model, reference, gains["kp"], gains["kd"], mode="ground", torque_limit=limit)
-    plant.reset(q_d[0])
+    plant.reset(q_d[0], torque=plant.truth.gravity_torque(q_d[0]))
     meta = _metadata(model, "pd_plus", "ground", gains, {**notes, "purpose": name})
     return run_closed_loop(plant, controller, reference, period, meta)
 
@@ -236,6 +260,7 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
     dof = model.dof
     timings: Dict[str, float] = {}
     clock = time.perf_counter
+    started = clock()
     out = Path(o.out)
     records = out / "records"
 
@@ -280,10 +305,10 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
 
     start = clock()
     excitation_run = _excitation_run(
-        ground, model, excitation.reference(), excitation_period, prepared.rule, limit, "excitation", plant_notes
+        ground, model, excitation.reference(), excitation_period, limit, "excitation", plant_notes
     )
     validation_run = _excitation_run(
-        ground, model, held_out, excitation_period, prepared.rule, limit, "validation", plant_notes
+        ground, model, held_out, excitation_period, limit, "validation", plant_notes
     )
     timings["excitation runs"] = clock() - start
     excitation_path = records / "excitation.mcap"
@@ -321,6 +346,14 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
         validation["wls"] = identification.validate(held_out_experiment, "wls")
     predicted = identification.predict(held_out_experiment, consistent.model)
     consistency = physical_consistency(consistent.model, 1000, o.seed)
+    # The controllers take the consistent model whatever its validation says; the report
+    # says where that model predicts a joint's held-out torque badly.
+    warnings = [
+        f"the identified (consistent) model's held-out torque error on joint {j + 1} is "
+        f"{100 * e:.0f} % of that joint's torque: its controllers run on a poor model"
+        for j, e in enumerate(validation["consistent"].joint_relative)
+        if e > 0.2
+    ]
     timings["identification"] = clock() - start
     progress(
         f"      {identification.rank} base parameters, held-out relative error "
@@ -341,7 +374,8 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
             plant = ground if mode == "ground" else space
             progress(f"[3/5] {len(runs) + 1}/{total}: {TITLES[name]} in {mode} mode, {o.duration:g} s")
             controller = _controller(name, identified, reference, gains[name], mode, limit)
-            plant.reset(q_d[0])
+            # The arm starts held at rest at q_d(0): the drives already apply what holds it.
+            plant.reset(q_d[0], torque=plant.truth.gravity_torque(q_d[0]))
             meta = _metadata(identified, name, mode, gains[name], plant_notes)
             run = run_closed_loop(plant, controller, reference, o.duration, meta)
             path = records / f"{name}_{mode}.mcap"
@@ -381,6 +415,8 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
         test_reference=reference,
         runs=runs,
         timings=timings,
+        warnings=warnings,
+        started=started,
     )
 
 

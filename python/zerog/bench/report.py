@@ -10,8 +10,9 @@ recomputed from ``records/*.mcap``.
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Set, Tuple
 
 import numpy as np
 
@@ -31,32 +32,64 @@ def _run(result: BenchResult, controller: str, mode: str) -> Optional[Controller
     return next((r for r in result.runs if r.controller == controller and r.mode == mode), None)
 
 
+#: Differences in tracking error below this fraction are not resolved by one bench run: on
+#: the default robot, such differences between two controllers change sign from one seed to
+#: the next (measured over seeds 0 to 2).
+TIE = 0.05
+
+
+def _tiers(runs: List[ControllerRun]) -> List[List[str]]:
+    """The controllers best first, grouped: one within ``TIE`` of its group's best joins it."""
+    tiers: List[List[str]] = []
+    best = 0.0
+    for r in sorted(runs, key=lambda r: r.metrics.worst_error):
+        if tiers and r.metrics.worst_error <= (1 + TIE) * best:
+            tiers[-1].append(r.controller)
+        else:
+            tiers.append([r.controller])
+            best = r.metrics.worst_error
+    return tiers
+
+
+def _ahead(tiers: List[List[str]]) -> Set[Tuple[str, str]]:
+    """The pairs (a, b) with a in a better tier than b."""
+    return {(a, b) for i, t in enumerate(tiers) for a in t for u in tiers[i + 1 :] for b in u}
+
+
+def _order(tiers: List[List[str]]) -> str:
+    return " > ".join(" = ".join(TITLES[c] for c in t) for t in tiers)
+
+
 def rank(result: BenchResult) -> None:
-    """Ranks the controllers in each mode by their worst-joint ``max |e|`` and writes the
-    verdict: the controller to take is the best in space mode (the robot's mission), or in
-    ground mode when space was not run; the verdict says whether the ground test predicted
-    the space ranking, the paper's premise."""
+    """Ranks the controllers in each mode by their worst-joint ``max |e|``, with ties within
+    ``TIE``, and writes the verdict: the controller to take is the best in space mode (the
+    robot's mission), or in ground mode when space was not run; the verdict says whether the
+    ground test predicted the space ranking (the paper's premise), up to ties."""
     for mode in result.options.modes:
-        runs = sorted((r for r in result.runs if r.mode == mode), key=lambda r: r.metrics.worst_error)
-        result.ranking[mode] = [r.controller for r in runs]
+        result.ranking[mode] = _tiers([r for r in result.runs if r.mode == mode])
     target = "space" if "space" in result.ranking else "ground"
-    best = result.ranking[target][0]
-    best_run = _run(result, best, target)
-    assert best_run is not None
+    first = result.ranking[target][0]
+    best_run = min((r for r in result.runs if r.mode == target), key=lambda r: r.metrics.worst_error)
+    worst_joint = int(np.argmax(best_run.metrics.max_error))
     words = [
-        f"Take {TITLES[best]}: the smallest worst-joint tracking error in {target} mode, "
-        f"{best_run.metrics.worst_error:.3g} rad"
+        f"Take {TITLES[best_run.controller]}: the smallest worst-joint tracking error in {target} mode, "
+        f"{best_run.metrics.worst_error:.3g} rad (joint {worst_joint + 1}, at t = "
+        f"{best_run.metrics.max_error_time[worst_joint]:.2f} s; while moving "
+        f"{best_run.metrics.moving_max_error.max():.3g} rad)"
     ]
-    if len(result.ranking[target]) > 1:
-        second = _run(result, result.ranking[target][1], target)
-        assert second is not None
+    if len(first) > 1:
+        others = ", ".join(TITLES[c] for c in first if c != best_run.controller)
+        words.append(
+            f"; {others} within {100 * TIE:.0f} % of it, which one run does not resolve: choose among "
+            "them on torque used and saturation (the tables), over several seeds, or with tuned gains (--gains)"
+        )
+    elif len(result.ranking[target]) > 1:
+        second = min(
+            (r for r in result.runs if r.mode == target and r.controller in result.ranking[target][1]),
+            key=lambda r: r.metrics.worst_error,
+        )
         ratio = second.metrics.worst_error / max(best_run.metrics.worst_error, 1e-300)
         words.append(f", {ratio:.2f}x better than the next ({TITLES[second.controller]})")
-        if ratio < 1.05:
-            words.append(
-                "; within 5 % the two are practically tied on this arm, so choose between them on "
-                "torque used and saturation (the tables) or with tuned gains (--gains)"
-            )
     saturated = int(best_run.metrics.saturated.sum())
     if saturated:
         words.append(f"; it saturated the torque in {saturated} joint-samples")
@@ -64,37 +97,47 @@ def rank(result: BenchResult) -> None:
         words.append(f"; it faulted in {best_run.metrics.faulted} samples")
     words.append(".")
     if "ground" in result.ranking and "space" in result.ranking:
-        if result.ranking["ground"] == result.ranking["space"]:
-            words.append(" The ground test (with gravity compensation) ranks the controllers as the space runs do.")
-        else:
+        ground, space = _ahead(result.ranking["ground"]), _ahead(result.ranking["space"])
+        inverted = sorted((a, b) for a, b in ground if (b, a) in space)
+        if not inverted:
             words.append(
-                " The ground test ranks them differently from the space runs ("
-                + " > ".join(TITLES[c] for c in result.ranking["ground"])
-                + " on the ground, "
-                + " > ".join(TITLES[c] for c in result.ranking["space"])
-                + " in space): on this arm the ground test is not a faithful stand-in."
+                " The ground test (with gravity compensation) ranks the controllers as the space runs "
+                f"do, up to ties ({_order(result.ranking['ground'])} on the ground, "
+                f"{_order(result.ranking['space'])} in space)."
+            )
+        else:
+            pairs = ", ".join(f"{TITLES[a]} ahead of {TITLES[b]}" for a, b in inverted)
+            words.append(
+                f" The ground test inverts the space ranking for {pairs} (beyond the {100 * TIE:.0f} % "
+                "ties): on this arm the ground test is not a faithful stand-in for those controllers."
             )
     result.verdict = "".join(words)
 
 
 def check_claims(result: BenchResult) -> None:
-    """The paper's ranking claims on the ground runs, each with its numbers and a plain
-    pass or fail."""
-    claims = []
+    """The paper's ranking claims on the ground runs, each with its numbers: holds, does
+    not hold, or not resolved (a comparison within ``TIE``)."""
+    claims: List[Dict[str, Any]] = []
 
     def bound(controller: str, limit: float, text: str) -> None:
         r = _run(result, controller, "ground")
         if r is None:
             return
         worst = r.metrics.worst_error
-        joint = int(np.argmax(r.metrics.max_error)) + 1
+        joint = int(np.argmax(r.metrics.max_error))
         claims.append(
             {
                 "claim": text,
                 "holds": bool(worst <= limit),
-                "evidence": f"max |e| = {worst:.3g} rad (joint {joint}), bound {limit:g} rad",
+                "evidence": f"max abs e = {worst:.3g} rad (joint {joint + 1}, t = "
+                f"{r.metrics.max_error_time[joint]:.2f} s), bound {limit:g} rad",
             }
         )
+
+    def better(text: str, a: float, b: float, evidence: str) -> None:
+        difference = (b - a) / max(abs(b), 1e-300)
+        holds = None if abs(difference) < TIE else bool(a < b)
+        claims.append({"claim": text, "holds": holds, "evidence": f"{evidence} ({100 * difference:+.1f} %)"})
 
     bound("cascaded_pd_plus", CASCADE_BOUND, "cascaded PD+ keeps every joint within ±8e-3 rad")
     bound("variable_structure", SINGLE_LOOP_BOUND, "VS keeps every joint within ±2e-2 rad")
@@ -102,24 +145,17 @@ def check_claims(result: BenchResult) -> None:
     vs, pd = _run(result, "variable_structure", "ground"), _run(result, "pd_plus", "ground")
     if vs is not None and pd is not None and result.model.dof >= 3:
         a, b = vs.metrics.rms_error[2], pd.metrics.rms_error[2]
-        claims.append(
-            {
-                "claim": "VS tracks joint 3 better than PD+ (RMS error)",
-                "holds": bool(a < b),
-                "evidence": f"RMS e3: VS {a:.3g} rad, PD+ {b:.3g} rad",
-            }
-        )
+        better("VS tracks joint 3 better than PD+ (RMS error)", a, b, f"RMS e3: VS {a:.3g} rad, PD+ {b:.3g} rad")
     cascade = _run(result, "cascaded_pd_plus", "ground")
     singles = [r for r in (vs, pd) if r is not None]
     if cascade is not None and singles:
         best_single = min(singles, key=lambda r: r.metrics.worst_error)
-        claims.append(
-            {
-                "claim": "cascaded PD+ tracks better than the single-loop VS and PD+",
-                "holds": bool(cascade.metrics.worst_error < best_single.metrics.worst_error),
-                "evidence": f"max |e|: cascaded PD+ {cascade.metrics.worst_error:.3g} rad, "
-                f"best single-loop ({TITLES[best_single.controller]}) {best_single.metrics.worst_error:.3g} rad",
-            }
+        better(
+            "cascaded PD+ tracks better than the single-loop VS and PD+",
+            cascade.metrics.worst_error,
+            best_single.metrics.worst_error,
+            f"max abs e: cascaded PD+ {cascade.metrics.worst_error:.3g} rad, best single-loop "
+            f"({TITLES[best_single.controller]}) {best_single.metrics.worst_error:.3g} rad",
         )
     result.claims = claims
 
@@ -137,8 +173,13 @@ def summary(result: BenchResult) -> Dict[str, Any]:
             "duration": result.options.duration,
             "seed": result.options.seed,
             "excitation_iterations": result.options.excitation_iterations,
+            "excitation_fundamental": result.options.excitation_fundamental,
+            "gains": None if result.options.gains is None else str(result.options.gains),
+            "base": result.options.base,
+            "tip": result.options.tip,
             "payload": result.options.payload,
         },
+        "warnings": result.warnings,
         "plant": result.plant,
         "excitation": {
             "fundamental": result.excitation.fundamental,
@@ -191,9 +232,11 @@ def summary(result: BenchResult) -> Dict[str, Any]:
 
 
 def _table(header: List[str], rows: List[List[str]]) -> List[str]:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(row) + " |" for row in rows]
-    return lines + [""]
+    # A "|" inside a cell (as in "max |e|") would split it: escaped.
+    def line(cells: List[str]) -> str:
+        return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+    return [line(header), "|" + "---|" * len(header)] + [line(row) for row in rows] + [""]
 
 
 def markdown(result: BenchResult, figures: List[str]) -> str:
@@ -213,28 +256,50 @@ def markdown(result: BenchResult, figures: List[str]) -> str:
         "",
         result.verdict,
         "",
-        "Ranking by worst-joint max |e| (best first): "
-        + "; ".join(f"{m}: " + " > ".join(TITLES[c] for c in r) for m, r in result.ranking.items())
+        "Ranking by worst-joint max |e| (best first; `=` within "
+        + f"{100 * TIE:.0f} %, which one run does not resolve): "
+        + "; ".join(f"{m}: {_order(r)}" for m, r in result.ranking.items())
         + ".",
         "",
-        "## The paper's claims on this plant (ground runs)",
-        "",
     ]
-    lines += _table(
-        ["claim", "holds", "evidence"],
-        [[c["claim"], "yes" if c["holds"] else "**no**", c["evidence"]] for c in result.claims],
-    )
-    if any(not c["holds"] for c in result.claims):
+    if result.warnings:
+        lines += ["**Warnings:**", ""] + [f"- {w}" for w in result.warnings] + [""]
+    lines += ["## The paper's claims on this plant (ground runs)", ""]
+    if not result.claims:
+        lines += [
+            "Not checked: the paper's claims are about ground runs and their controllers, and "
+            "this run has none of them (see the options above).",
+            "",
+        ]
+    else:
+        answer = {True: "yes", False: "**no**", None: "not resolved"}
+        lines += _table(
+            ["claim", "holds", "evidence"],
+            [[c["claim"], answer[c["holds"]], c["evidence"]] for c in result.claims],
+        )
+    if any(c["holds"] is None for c in result.claims):
+        lines += [
+            f"Not resolved: the two sides are within {100 * TIE:.0f} %, differences that change "
+            "sign from one seed to the next on this plant.",
+            "",
+        ]
+    if any(c["holds"] is False for c in result.claims):
+        gains = (
+            "the gains of the gains file and, for the others, one design rule"
+            if o.gains is not None
+            else "gains designed by one rule for every controller (the same closed-loop bandwidth) "
+            "rather than tuned by trial and error as in the paper"
+        )
         lines += [
             "A claim that does not hold is reported as measured: the plant (MuJoCo, with the "
-            "friction, armature, encoder and delay listed below) is not the paper's robot, and "
-            "the gains are designed by one rule for every controller rather than tuned by trial "
-            "and error as in the paper.",
+            f"friction, armature, encoder and delay listed below) is not the paper's robot, with {gains}.",
             "",
         ]
     lines += ["## Tracking (from the records)", ""]
     for name, what, unit in (
         ("max_error", "max |e|", "rad"),
+        ("max_error_time", "time of max |e|", "s"),
+        ("moving_max_error", "max |e| while moving (desired speed >= 5 % of its peak)", "rad"),
         ("rms_error", "RMS e", "rad"),
         ("rms_torque", "RMS torque", "N m"),
         ("max_torque", "max |torque|", "N m"),
@@ -287,7 +352,10 @@ def markdown(result: BenchResult, figures: List[str]) -> str:
     lines += [
         f"Encoder {p['encoder_counts']} counts/rev, position noise {p['position_noise']:g} rad, velocity "
         f"low-pass {p['velocity_cutoff']} Hz, {p['delay_steps']} step of delay, {p['timestep'] * 1e3:g} ms step"
-        + (f", payload {p['payload']['mass']:g} kg." if p["payload"] else ", no payload."),
+        + (f", payload {p['payload']['mass']:g} kg" if p["payload"] else ", no payload")
+        + ". The torque the identification sees is the applied motor torque itself (no torque "
+        "sensor noise, offset or ripple), so its held-out errors are a best case. Every run "
+        "starts at rest at q_d(0), the drives holding the arm against gravity.",
         "",
     ]
     gain_rows = []
@@ -351,14 +419,18 @@ def figures(result: BenchResult, folder: Path) -> List[str]:
                 axes[j].plot(r.run.time[::every], e[::every, j], lw=0.8, label=TITLES[r.controller])
         for j in range(dof):
             axes[j].set_ylabel(f"e{j + 1} [rad]")
+            axes[j].set_xlabel("t [s]")
         axes[0].legend(loc="upper right", fontsize=8)
         save(fig, f"errors_{mode}.png")
     # Figure 6: joints 3 and 6, VS against PD+, zoomed on a second around PD+'s worst joint-3 error.
     vs = next((r for r in ground if r.controller == "variable_structure"), None)
     pd = next((r for r in ground if r.controller == "pd_plus"), None)
     if vs is not None and pd is not None and dof >= 3:
+        # In the moving part: the first and last 5 % hold the starts from and stops at rest,
+        # where dry friction, not the law, sets the error.
         e3 = np.abs(pd.run.q_desired[:, 2] - pd.run.q[:, 2])
-        k = int(np.argmax(e3))
+        edge = len(e3) // 20
+        k = edge + int(np.argmax(e3[edge : len(e3) - edge]))
         window = slice(max(0, k - 500), k + 500)
         shown = [j for j in (2, 5) if j < dof]
         fig, axes = plt.subplots(1, len(shown), figsize=(11, 3.2), squeeze=False)
@@ -382,14 +454,18 @@ def figures(result: BenchResult, folder: Path) -> List[str]:
             axes[j].plot(g.run.time[::every], (g.run.q_desired - g.run.q)[::every, j], lw=0.8, label="ground")
             axes[j].plot(s.run.time[::every], (s.run.q_desired - s.run.q)[::every, j], "--", lw=0.8, label="space")
             axes[j].set_ylabel(f"e{j + 1} [rad]")
+            axes[j].set_xlabel("t [s]")
         axes[0].legend(loc="upper right", fontsize=8)
         save(fig, f"ground_vs_space_{c}.png")
     # The identified model's torque against the measured one on the held-out run.
     fig, axes = grid("held-out run: measured torque against the identified (consistent) model")
     for j, (measured, predicted) in enumerate(result.predicted):
-        axes[j].plot(measured, lw=1, label="measured")
-        axes[j].plot(predicted, "--", lw=1, label="identified")
+        # Points, not lines: the rows slower than the velocity threshold are gone, and a line
+        # across the gap would look like a torque step.
+        axes[j].plot(measured, ".", ms=1.5, label="measured")
+        axes[j].plot(predicted, ".", ms=1.5, label="identified")
         axes[j].set_ylabel(f"τ{j + 1} [N m]")
+        axes[j].set_xlabel("equation (100 Hz sample, slow ones removed)")
     axes[0].legend(loc="upper right", fontsize=8)
     save(fig, "identified_torque.png")
     # The excitation design's convergence.
@@ -407,9 +483,12 @@ def figures(result: BenchResult, folder: Path) -> List[str]:
 def write_report(result: BenchResult) -> Path:
     """Ranks, checks the claims, and writes ``report.md``, ``summary.json`` and the figures."""
     out = Path(result.options.out)
+    start = time.perf_counter()
     rank(result)
     check_claims(result)
     names = figures(result, out / "figures") if result.options.figures else []
+    result.timings["report (figures, tables)"] = time.perf_counter() - start
+    result.timings["total (after the input checks)"] = time.perf_counter() - result.started
     (out / "summary.json").write_text(json.dumps(summary(result), indent=1))
     path = out / "report.md"
     path.write_text(markdown(result, names))
