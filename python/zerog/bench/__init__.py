@@ -106,5 +106,5 @@ def main(argv: Optional[List[str]] = None) -> int:
     for warning in result.warnings:
         print(f"      warning: {warning}")
     print(result.verdict)
-    print(f"report: {result.report_path}")
+    print(f"report: {Path(result.report_path or '').resolve()}")
     return 0
