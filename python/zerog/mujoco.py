@@ -218,7 +218,8 @@ class Plant:
             "frictionloss": 0.02 * scale,
             "armature": 0.1 * inertia_scale(nominal),
         }
-        if urdf_text == DEFAULT_ROBOT_URDF and base is None and tip is None:
+        default_robot = urdf_text == DEFAULT_ROBOT_URDF and base is None and tip is None
+        if default_robot:
             derived = {k: np.array(v) for k, v in DEFAULT_ROBOT_DRIVES.items() if k != "torque_limit"}
         given = {k: _per_joint(getattr(config, k), self.dof, k) for k in derived}
         self.damping: np.ndarray = _or(given["damping"], derived["damping"])
@@ -226,7 +227,7 @@ class Plant:
         self.armature: np.ndarray = _or(given["armature"], derived["armature"])
         limit = _per_joint(config.torque_limit, self.dof, "torque_limit")
         urdf_limit = nominal.effort_limits.copy()
-        if urdf_text == DEFAULT_ROBOT_URDF and base is None and tip is None:
+        if default_robot:
             urdf_limit = np.array(DEFAULT_ROBOT_DRIVES["torque_limit"])
         self.torque_limit: np.ndarray = _or(limit, urdf_limit)
         text = plant_urdf(urdf_text, config.payload, nominal.link_names[-1])
@@ -251,10 +252,9 @@ class Plant:
         return j
 
     def _truth(self, text: str, nominal: Model) -> Model:
-        tip = PAYLOAD_LINK if self.config.payload is not None else None
-        truth = Model.from_urdf_string(text, base=nominal.base, tip=tip) if tip else Model.from_urdf_string(
-            text, base=nominal.base, tip=nominal.tip
-        )
+        # With a payload the chain ends at its link (fixed, so merged into the last body).
+        tip = PAYLOAD_LINK if self.config.payload is not None else nominal.tip
+        truth = Model.from_urdf_string(text, base=nominal.base, tip=tip)
         p = truth.parameters.reshape(self.dof, 13)
         p[:, 10] = self.armature
         p[:, 11] = self.frictionloss

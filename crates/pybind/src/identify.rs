@@ -52,6 +52,33 @@ fn compiled<const N: usize>(model: &dyn AnyModel) -> &Model<f64, N> {
         .expect("the dispatch picked N = dof")
 }
 
+/// Runs `$body` with `$m` the compiled `Model<f64, N>` of `$model` (a Python model, so of a
+/// supported joint count).
+macro_rules! with_compiled {
+    ($model:expr, $m:ident => $body:expr) => {{
+        let model: &dyn AnyModel = $model;
+        with_dof!(model.dof(), N => { let $m = compiled::<N>(model); $body },
+        _ => unreachable!("a Python model has a supported joint count"))
+    }};
+}
+
+/// `other`, which must have `own`'s joint count (`what` names it in the error), or `own`.
+fn same_joints<'a>(
+    own: &'a dyn AnyModel,
+    other: Option<&'a dyn AnyModel>,
+    what: &str,
+) -> PyResult<&'a dyn AnyModel> {
+    match other {
+        Some(o) if o.dof() != own.dof() => Err(PyValueError::new_err(format!(
+            "{what}: a model of {} joints, expected {}",
+            o.dof(),
+            own.dof()
+        ))),
+        Some(o) => Ok(o),
+        None => Ok(own),
+    }
+}
+
 /// A `(T, dof)` signal argument, returned joint by joint (`[j][k]`).
 fn signal(obj: &Bound<'_, PyAny>, name: &'static str, rows: usize) -> PyResult<Vec<Vec<f64>>> {
     let a = input(obj, name)?;
@@ -428,14 +455,7 @@ impl PyIdentification {
         }
         if let Ok(model) = parameters.cast::<PyModel>() {
             let model = model.borrow();
-            if model.inner.dof() != self.model.dof() {
-                return Err(PyValueError::new_err(format!(
-                    "parameters: a model of {} joints, expected {}",
-                    model.inner.dof(),
-                    self.model.dof()
-                )));
-            }
-            let mut x = model.inner.parameters();
+            let mut x = same_joints(&*self.model, Some(&*model.inner), "parameters")?.parameters();
             x.resize(n, 0.0);
             return Ok(x);
         }
@@ -465,11 +485,8 @@ impl PyIdentification {
         }
         let (model, layout, processing) = (&*self.model, &self.layout, &self.processing);
         let record = &experiment.record;
-        py.detach(|| {
-            with_dof!(dof, N => process_experiment(compiled::<N>(model), layout, record, processing),
-            _ => unreachable!("the model was compiled for {dof} joints"))
-        })
-        .map_err(identify_error)
+        py.detach(|| with_compiled!(model, m => process_experiment(m, layout, record, processing)))
+            .map_err(identify_error)
     }
 }
 
@@ -558,17 +575,9 @@ impl PyIdentification {
         prior_weight: f64,
     ) -> PyResult<PyConsistentEstimate> {
         guard(|| {
-            let dof = self.model.dof();
-            let (prior_model, info) = match &prior {
-                Some(p) if p.inner.dof() != dof => {
-                    return Err(PyValueError::new_err(format!(
-                        "prior: a model of {} joints, expected {dof}",
-                        p.inner.dof()
-                    )));
-                }
-                Some(p) => (&*p.inner, p.info.clone()),
-                None => (&*self.model, self.info.clone()),
-            };
+            let prior_model =
+                same_joints(&*self.model, prior.as_ref().map(|p| &*p.inner), "prior")?;
+            let info = prior.as_ref().map_or(&self.info, |p| &p.info).clone();
             let options = ConsistentOptions {
                 prior_weight,
                 ..ConsistentOptions::default()
@@ -576,9 +585,8 @@ impl PyIdentification {
             let equations = &self.result.equations;
             let estimated = py
                 .detach(|| {
-                    with_dof!(dof, N => physically_consistent_estimate(compiled::<N>(prior_model), equations, &options)
-                        .map(|e| (Box::new(e.model) as Box<dyn AnyModel>, e.parameters, e.smallest_pseudo_inertia_eigenvalue, e.relative_residual, e.newton_steps, e.relative_gap)),
-                    _ => unreachable!("the model was compiled for {dof} joints"))
+                    with_compiled!(prior_model, m => physically_consistent_estimate(m, equations, &options)
+                        .map(|e| (Box::new(e.model) as Box<dyn AnyModel>, e.parameters, e.smallest_pseudo_inertia_eigenvalue, e.relative_residual, e.newton_steps, e.relative_gap)))
                 })
                 .map_err(identify_error)?;
             let (model, parameters, eigen, relative_residual, newton_steps, relative_gap) =
@@ -607,18 +615,9 @@ impl PyIdentification {
         guard(|| {
             let x = self.full_vector(estimate)?;
             let standard = self.layout.standard_count();
-            let (inner, info) = match &prior {
-                Some(p) => (p.inner.clone_box(), p.info.clone()),
-                None => (self.model.clone_box(), self.info.clone()),
-            };
-            let mut inner = inner;
-            if inner.dof() != self.model.dof() {
-                return Err(PyValueError::new_err(format!(
-                    "prior: a model of {} joints, expected {}",
-                    inner.dof(),
-                    self.model.dof()
-                )));
-            }
+            let mut inner =
+                same_joints(&*self.model, prior.as_ref().map(|p| &*p.inner), "prior")?.clone_box();
+            let info = prior.as_ref().map_or(&self.info, |p| &p.info).clone();
             inner
                 .set_parameters(&x[..standard])
                 .map_err(|e| crate::errors::model_error("Identification.model", e))?;
@@ -750,8 +749,7 @@ pub(crate) fn identify(
         let (inner, record) = (&*model.inner, &experiment.record);
         let result = py
             .detach(|| {
-                with_dof!(dof, N => zerog_identify::identify(compiled::<N>(inner), &layout, record, &options),
-                _ => unreachable!("the model was compiled for {dof} joints"))
+                with_compiled!(inner, m => zerog_identify::identify(m, &layout, record, &options))
             })
             .map_err(identify_error)?;
         Ok(PyIdentification {
@@ -779,12 +777,9 @@ pub(crate) fn physical_consistency_report<'py>(
     guard(|| {
         let configurations = count(configurations, "configurations")?;
         let seed = count(seed, "seed")? as u64;
-        let dof = model.inner.dof();
         let inner = &*model.inner;
-        let report = py.detach(|| {
-            with_dof!(dof, N => physical_consistency(compiled::<N>(inner), configurations, seed),
-            _ => unreachable!("the model was compiled for {dof} joints"))
-        });
+        let report =
+            py.detach(|| with_compiled!(inner, m => physical_consistency(m, configurations, seed)));
         let d = PyDict::new(py);
         let eigen: Vec<Vec<f64>> = report
             .pseudo_inertia_eigenvalues
@@ -884,9 +879,8 @@ fn limits_from_python(
                 "limits: 'model' takes the paper's 6 acceleration limits; give a dict with 'acceleration' for {dof} joints"
             )));
         }
-        with_dof!(dof, N => ExcitationLimits::from_model(compiled::<N>(model), &paper.acceleration[..dof]),
-        _ => unreachable!("the model was compiled for {dof} joints"))
-        .map_err(identify_error)
+        with_compiled!(model, m => ExcitationLimits::from_model(m, &paper.acceleration[..dof]))
+            .map_err(identify_error)
     };
     let Some(limits) = limits else {
         return if dof == 6 { Ok(paper) } else { from_model() };
@@ -1012,7 +1006,6 @@ pub(crate) fn design_excitation_trajectory(
         );
         let max_iterations = count(max_iterations, "max_iterations")?;
         let seed = count(seed, "seed")? as u64;
-        let dof = model.inner.dof();
         let limits = limits_from_python(limits, &*model.inner)?;
         let options = ExcitationOptions {
             fundamental,
@@ -1026,10 +1019,7 @@ pub(crate) fn design_excitation_trajectory(
         };
         let inner = &*model.inner;
         let design = py
-            .detach(|| {
-                with_dof!(dof, N => design::<N>(compiled::<N>(inner), &limits, &options, seed),
-                _ => unreachable!("the model was compiled for {dof} joints"))
-            })
+            .detach(|| with_compiled!(inner, m => design(m, &limits, &options, seed)))
             .map_err(identify_error)?;
         let t = &design.trajectory;
         let history = PyDict::new(py);

@@ -83,6 +83,9 @@ class Prepared:
     model: Model
     rule: DesignRule
     explicit_gains: Dict[str, Dict[str, Any]]
+    #: The plant with the URDF's (or the default robot's) torque limits: built while checking,
+    #: and the bench's measure of the torques its trajectories need.
+    probe: Plant
 
 
 def prepare(options: BenchOptions) -> Prepared:
@@ -134,7 +137,7 @@ def prepare(options: BenchOptions) -> Prepared:
     try:
         # MuJoCo may refuse what zerog loads (a moving body without mass): found now, not
         # after the excitation design.
-        Plant(urdf_text, PlantConfig(), base=options.base, tip=options.tip)
+        probe = Plant(urdf_text, PlantConfig(payload=_payload(options), seed=options.seed), base=options.base, tip=options.tip)
     except ValueError as e:
         raise BenchError(f"URDF {str(options.urdf or 'default robot')!r} makes no MuJoCo plant: {e}") from None
     out = Path(options.out)
@@ -149,7 +152,11 @@ def prepare(options: BenchOptions) -> Prepared:
             pass
     except OSError as e:
         raise BenchError(f"output folder {str(out)!r} is not writable: {e.strerror or e}") from None
-    return Prepared(options, urdf_text, model, rule, explicit)
+    return Prepared(options, urdf_text, model, rule, explicit, probe)
+
+
+def _payload(options: BenchOptions) -> Optional[Payload]:
+    return Payload(options.payload, (0.0, 0.0, 0.2)) if options.payload else None
 
 
 @dataclass
@@ -287,11 +294,10 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
         f"fine-grid limit use {100 * (1 + excitation.fine_grid_violation):.1f} %"
     )
 
-    payload = Payload(o.payload, (0.0, 0.0, 0.2)) if o.payload else None
+    payload = _payload(o)
     # The plant's motors are sized for the job: twice the torque the true arm needs on the
     # trajectories of the bench, where the URDF gives no effort limit.
-    base_config = PlantConfig(payload=payload, seed=o.seed)
-    probe = Plant(prepared.urdf_text, base_config, base=o.base, tip=o.tip)
+    probe = prepared.probe
     need = np.zeros(dof)
     for trajectory, period in ((excitation.reference(), excitation_period), (held_out, excitation_period), (reference, o.duration)):
         t = np.arange(0.0, period, 0.01)
