@@ -4,7 +4,7 @@
 use nalgebra::{SVector, Vector3};
 
 use crate::model::{JointKind, Model};
-use crate::spatial::{JointRotation, compose, cross, rotate};
+use crate::spatial::{JointRotation, cross, rotate};
 use crate::{Real, Workspace};
 
 /// Fills `ws.rotation[i]` and `ws.translation[i]`: the pose of body `i` in body `i − 1`.
@@ -14,14 +14,20 @@ pub(crate) fn joint_placements<T: Real, const N: usize>(
     ws: &mut Workspace<T, N>,
     q: &SVector<T, N>,
 ) {
+    // Every angle at once, prismatic coordinates too (their values go unused): the angles
+    // share vector instructions, which costs less than skipping a few.
+    let (sin, cos) = T::joint_sin_cos_all(&q.data.0[0]);
     for i in 0..N {
         let joint = model.joint(i);
         let shape = model.shape(i);
         match joint.kind {
             JointKind::Revolute => {
-                let (s, c) = q[i].joint_sin_cos();
-                ws.rotation[i] =
-                    JointRotation::revolute(shape.rotation_is_identity, shape.axis_kind, s, c);
+                ws.rotation[i] = JointRotation::revolute(
+                    shape.rotation_is_identity,
+                    shape.axis_kind,
+                    sin[i],
+                    cos[i],
+                );
                 ws.translation[i] = joint.translation;
             }
             JointKind::Prismatic => {
@@ -44,9 +50,14 @@ pub(crate) fn world_placements<T: Real, const N: usize>(
     for i in 0..N {
         origin += rotate(&rotation, &ws.translation[i]);
         let joint = model.joint(i);
-        rotation = compose(
-            &rotation,
-            &ws.rotation[i].matrix(&joint.rotation, &joint.axis),
+        // R E, row by row: each row r of R becomes (Eᵀ rᵀ)ᵀ. nalgebra stores R by columns,
+        // which is its three rows stored by component, as `apply_transpose_columns` takes them;
+        // for an axis-aligned joint that is 12 operations instead of a 27-multiply product.
+        ws.rotation[i].apply_transpose_columns(
+            &joint.rotation,
+            &joint.axis,
+            &mut rotation.data.0,
+            0..3,
         );
         ws.world_rotation[i] = rotation;
         ws.world_translation[i] = origin;

@@ -31,6 +31,7 @@ mod scalar;
 pub mod simulate;
 pub mod spatial;
 mod trig;
+mod unroll;
 mod workspace;
 
 #[cfg(feature = "std")]

@@ -6,7 +6,8 @@ use nalgebra::{ArrayStorage, SMatrix, SVector, Vector3};
 use crate::inertia::BodyInertia;
 use crate::kinematics::joint_placements;
 use crate::model::{JointKind, Model};
-use crate::spatial::{cross, rotate};
+use crate::spatial::cross;
+use crate::unroll::for_each_body_tip_to_base;
 use crate::{Real, Workspace};
 
 /// `M(q)`, symmetric positive definite for a physically consistent model.
@@ -29,6 +30,8 @@ pub fn mass_matrix<T: Real, const N: usize>(
 /// depend on each other, interleave and vectorise instead of each walking its own chain.
 /// Columns not yet started are zero and cost a little arithmetic, not a branch: the cost does
 /// not depend on `q`.
+// The last unrolled copy's update of `outer` has no reader (the lint sees every copy).
+#[allow(unused_assignments)]
 pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
     model: &Model<T, N>,
     ws: &mut Workspace<T, N>,
@@ -40,38 +43,35 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
     let mut n = [[T::zero(); N]; 3];
     // The composite of the bodies beyond the current one, already in its frame.
     let mut outer = BodyInertia::zero();
-    for i in (0..N).rev() {
+    for_each_body_tip_to_base!(N, i => {
         let joint = model.joint(i);
+        let axis_kind = model.shape(i).axis_kind;
         let c = joint.body.added(&outer);
-        ws.composite[i] = c;
         let s = &joint.axis;
         // The spatial force Ic·Sᵢ, at body i's origin: for a unit rotation about s,
         // f = s × h, n = I s; for a unit translation along s, f = m s, n = h × s.
         let (fi, ni): (Vector3<T>, Vector3<T>) = match joint.kind {
-            JointKind::Revolute => (cross(s, &c.first_moment), rotate(&c.inertia, s)),
+            JointKind::Revolute => (cross(s, &c.first_moment), axis_kind.matrix_times(&c.inertia, s)),
             JointKind::Prismatic => (s * c.mass, c.first_moment.cross(s)),
         };
         for a in 0..3 {
             f[a][i] = fi[a];
             n[a][i] = ni[a];
         }
-        // Sᵢ · (force column k) for every k, into column i (M is symmetric); rows above i are
-        // still zero there and are overwritten by the mirror below.
+        // Sᵢ · (force column k) for every started column k ≥ i, into column i (M is
+        // symmetric); rows above i stay zero there and are overwritten by the mirror below.
         let p = match joint.kind {
-            JointKind::Revolute => n,
-            JointKind::Prismatic => f,
+            JointKind::Revolute => &n,
+            JointKind::Prismatic => &f,
         };
-        let column = &mut lower[i];
-        for k in 0..N {
-            column[k] = s.x * p[0][k] + s.y * p[1][k] + s.z * p[2][k];
-        }
-        column[i] += joint.drive.armature;
+        axis_kind.dot_columns(s, p, i, &mut lower[i]);
+        lower[i][i] += joint.drive.armature;
         if i > 0 {
             let e = &ws.rotation[i];
             let r = &ws.translation[i];
-            e.apply_columns(&joint.rotation, &joint.axis, &mut f);
-            e.apply_columns(&joint.rotation, &joint.axis, &mut n);
-            for k in 0..N {
+            e.apply_columns(&joint.rotation, &joint.axis, &mut f, i..N);
+            e.apply_columns(&joint.rotation, &joint.axis, &mut n, i..N);
+            for k in i..N {
                 // n += r × f, as `cross` writes it.
                 n[0][k] += r.y * f[2][k] - r.z * f[1][k];
                 n[1][k] += r.z * f[0][k] - r.x * f[2][k];
@@ -79,7 +79,7 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
             }
             outer = c.transformed_by_joint(e, joint, r);
         }
-    }
+    });
     for j in 0..N {
         for k in j + 1..N {
             lower[k][j] = lower[j][k];

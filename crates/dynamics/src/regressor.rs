@@ -2,17 +2,20 @@
 //! (DESIGN.md order), friction and armature included, so `Y p` equals equation (1) exactly.
 //!
 //! Cost: each body's 10 inertial columns are formed once in its own frame (the wrench a unit
-//! parameter produces, from the Newton–Euler accelerations), and each joint axis is expressed
-//! once per body it supports, so the work is O(n) wrench computations plus the O(n²)
-//! six-term dot products that fill the (block upper-triangular) output itself, instead of
-//! carrying ten wrenches through every ancestor frame.
+//! parameter produces, from the Newton–Euler accelerations). Entry `(j, b)` is joint `j`'s unit
+//! motion, seen in body `b`, paired with those wrenches; the unit motions of joints `0..=b` are
+//! carried outward one body at a time, all together (a motion transform per joint and body),
+//! so the work is O(n) wrench computations plus O(n²) motion transforms and six-term dot
+//! products for the (block upper-triangular) output itself, instead of carrying ten wrenches
+//! through every ancestor frame.
 
 use nalgebra::{SVector, Vector3};
 
-use crate::kinematics::{body_motion, joint_placements, world_placements};
+use crate::kinematics::{body_motion, joint_placements};
 use crate::model::{JointKind, Model};
 use crate::parameters::{PARAMETERS_PER_LINK, index};
-use crate::spatial::{cross, dot, rotate, unrotate};
+use crate::spatial::{cross, dot};
+use crate::unroll::for_each_body_base_to_tip;
 use crate::{Real, Workspace};
 
 /// `Y`, an `N × 13N` matrix, stored row by row: `rows[j][b][k]` is the torque at joint `j`
@@ -72,29 +75,39 @@ pub fn regressor<T: Real, const N: usize>(
     out: &mut Regressor<T, N>,
 ) {
     joint_placements(model, ws, q);
-    world_placements(model, ws);
     body_motion(model, ws, qd, qdd);
     let zero = T::zero();
-    for b in 0..N {
+    // The unit motion of every joint j ≤ b (angular, and linear at body b's origin), in body
+    // b's axes, stored by component: `ang[a][j]`, `lin[a][j]`.
+    let mut ang = [[zero; N]; 3];
+    let mut lin = [[zero; N]; 3];
+    for_each_body_base_to_tip!(N, b => {
+        let joint = model.joint(b);
+        // Joints before b, from body b − 1 to body b: the linear part moves to the new origin
+        // (v + ω × r), then both turn into b's axes.
+        let e = &ws.rotation[b];
+        let r = &ws.translation[b];
+        for j in 0..b {
+            lin[0][j] += ang[1][j] * r.z - ang[2][j] * r.y;
+            lin[1][j] += ang[2][j] * r.x - ang[0][j] * r.z;
+            lin[2][j] += ang[0][j] * r.y - ang[1][j] * r.x;
+        }
+        e.apply_transpose_columns(&joint.rotation, &joint.axis, &mut ang, 0..b);
+        e.apply_transpose_columns(&joint.rotation, &joint.axis, &mut lin, 0..b);
+        // Joint b itself, at its own origin.
+        let (own_ang, own_lin) = match joint.kind {
+            JointKind::Revolute => (joint.axis, Vector3::zeros()),
+            JointKind::Prismatic => (Vector3::zeros(), joint.axis),
+        };
+        for a in 0..3 {
+            ang[a][b] = own_ang[a];
+            lin[a][b] = own_lin[a];
+        }
         let columns = body_columns(&ws.omega[b], &ws.omega_dot[b], &ws.accel[b]);
-        let rotation_b = &ws.world_rotation[b];
-        let origin_b = &ws.world_translation[b];
-        for j in 0..N {
+        for j in 0..=b {
+            let ang = Vector3::new(ang[0][j], ang[1][j], ang[2][j]);
+            let lin = Vector3::new(lin[0][j], lin[1][j], lin[2][j]);
             let row = &mut out.rows[j][b];
-            if j > b {
-                *row = [zero; PARAMETERS_PER_LINK];
-                continue;
-            }
-            let joint = model.joint(j);
-            let u = unrotate(rotation_b, &rotate(&ws.world_rotation[j], &joint.axis));
-            // Joint j's unit motion seen from body b's origin, in body b's axes.
-            let (lin, ang) = match joint.kind {
-                JointKind::Revolute => {
-                    let d = unrotate(rotation_b, &(origin_b - ws.world_translation[j]));
-                    (cross(&u, &d), u)
-                }
-                JointKind::Prismatic => (u, Vector3::zeros()),
-            };
             row[index::M] = dot(&lin, &columns.force[0]);
             for k in 1..4 {
                 row[k] = dot(&lin, &columns.force[k]) + dot(&ang, &columns.moment[k]);
@@ -106,11 +119,14 @@ pub fn regressor<T: Real, const N: usize>(
             row[index::FC] = zero;
             row[index::FV] = zero;
         }
+        for j in b + 1..N {
+            out.rows[j][b] = [zero; PARAMETERS_PER_LINK];
+        }
         let own = &mut out.rows[b][b];
         own[index::IA] = qdd[b];
         own[index::FC] = qd[b].sign_or_zero();
         own[index::FV] = qd[b];
-    }
+    });
 }
 
 #[inline(always)]

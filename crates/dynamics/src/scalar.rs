@@ -19,6 +19,10 @@ pub trait Real: RealField + Copy + Default {
     /// `(sin self, cos self)` at a cost independent of the value (see `trig`).
     fn joint_sin_cos(self) -> (Self, Self);
 
+    /// [`Real::joint_sin_cos`] of every element, bit for bit, evaluated together so the
+    /// angles share vector instructions (see `trig`).
+    fn joint_sin_cos_all<const N: usize>(x: &[Self; N]) -> ([Self; N], [Self; N]);
+
     /// The sign of `self` with `sign(0) = 0`, as Coulomb friction and the VS term need
     /// (`f64::signum(0.0)` is 1.0, which would inject a torque at rest). NaN maps to 0.
     /// Branch-free, so a servo step's instruction count does not depend on the velocity's sign.
@@ -43,6 +47,10 @@ impl Real for f64 {
         crate::trig::sin_cos_f64(self)
     }
     #[inline(always)]
+    fn joint_sin_cos_all<const N: usize>(x: &[Self; N]) -> ([Self; N], [Self; N]) {
+        crate::trig::sin_cos_f64_all(x)
+    }
+    #[inline(always)]
     fn sign_or_zero(self) -> Self {
         ((self > 0.0) as i32 - (self < 0.0) as i32) as f64
     }
@@ -64,6 +72,10 @@ impl Real for f32 {
     #[inline(always)]
     fn joint_sin_cos(self) -> (Self, Self) {
         crate::trig::sin_cos_f32(self)
+    }
+    #[inline(always)]
+    fn joint_sin_cos_all<const N: usize>(x: &[Self; N]) -> ([Self; N], [Self; N]) {
+        crate::trig::sin_cos_f32_all(x)
     }
     #[inline(always)]
     fn sign_or_zero(self) -> Self {

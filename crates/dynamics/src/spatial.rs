@@ -3,6 +3,8 @@
 //! 3-vectors and 3×3 rotations rather than 6×6 spatial matrices, which is where the speed of a
 //! serial-chain recursion comes from.
 
+use core::ops::Range;
+
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
@@ -40,6 +42,42 @@ impl AxisKind {
             AxisKind::Z
         } else {
             AxisKind::General
+        }
+    }
+}
+
+impl AxisKind {
+    /// `m · axis` for this `axis` of this kind: a column of `m` for a coordinate axis.
+    #[inline(always)]
+    pub(crate) fn matrix_times<T: Real>(self, m: &Matrix3<T>, axis: &Vector3<T>) -> Vector3<T> {
+        match self {
+            AxisKind::X => m.column(0).into_owned(),
+            AxisKind::Y => m.column(1).into_owned(),
+            AxisKind::Z => m.column(2).into_owned(),
+            AxisKind::General => rotate(m, axis),
+        }
+    }
+
+    /// `axis · vₖ` into `out[k]` for the vectors `k ≥ first` of `N` stored by component (as in
+    /// [`JointRotation::apply_columns`]): one component for a coordinate axis.
+    #[inline(always)]
+    pub(crate) fn dot_columns<T: Real, const N: usize>(
+        self,
+        axis: &Vector3<T>,
+        v: &[[T; N]; 3],
+        first: usize,
+        out: &mut [T; N],
+    ) {
+        let pick = |a: usize, out: &mut [T; N]| out[first..].copy_from_slice(&v[a][first..]);
+        match self {
+            AxisKind::X => pick(0, out),
+            AxisKind::Y => pick(1, out),
+            AxisKind::Z => pick(2, out),
+            AxisKind::General => {
+                for k in first..N {
+                    out[k] = axis.x * v[0][k] + axis.y * v[1][k] + axis.z * v[2][k];
+                }
+            }
         }
     }
 }
@@ -134,6 +172,37 @@ pub fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
 #[inline(always)]
 pub fn dot<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> T {
     a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// `vₖ ← map(vₖ)` for the vectors `k ∈ active` of `N` stored by component.
+#[inline(always)]
+fn for_each_column<T: Real, const N: usize>(
+    v: &mut [[T; N]; 3],
+    active: Range<usize>,
+    map: impl Fn(&Vector3<T>) -> Vector3<T>,
+) {
+    let [x, y, z] = v;
+    for k in active {
+        let t = map(&Vector3::new(x[k], y[k], z[k]));
+        (x[k], y[k], z[k]) = (t.x, t.y, t.z);
+    }
+}
+
+/// `R S Rᵀ` for a symmetric `S`, with `rotate(v) = R v`: `R S Rᵀ = R (R S)ᵀ`, so the columns
+/// of `S` are rotated, then the columns of the transpose (the rows of `R S`).
+#[inline(always)]
+fn sandwich<T: Real>(m: &Matrix3<T>, rotate: impl Fn(&Vector3<T>) -> Vector3<T>) -> Matrix3<T> {
+    let rs = Matrix3::from_columns(&[
+        rotate(&m.column(0).into_owned()),
+        rotate(&m.column(1).into_owned()),
+        rotate(&m.column(2).into_owned()),
+    ]);
+    let t = rs.transpose();
+    Matrix3::from_columns(&[
+        rotate(&t.column(0).into_owned()),
+        rotate(&t.column(1).into_owned()),
+        rotate(&t.column(2).into_owned()),
+    ])
 }
 
 /// The orientation of a body in its parent at the current `q`, `E = R₀ · Rot(axis, q)`, kept in
@@ -240,48 +309,70 @@ impl<T: Real> JointRotation<T> {
         self.turn(axis, &u, -self.sin)
     }
 
-    /// `E v` for `N` vectors stored by component (`v[0][k]`, `v[1][k]`, `v[2][k]` is
-    /// vector `k`): the joint's kind is dispatched once for all of them and the loop over
-    /// vectors is branch-free, so independent vectors interleave. Same rounding as
-    /// [`JointRotation::apply`].
+    /// `E v` for the vectors `k ∈ active` of `N` stored by component (`v[0][k]`, `v[1][k]`,
+    /// `v[2][k]` is vector `k`): the joint's kind is dispatched once for all of them and the
+    /// loop over vectors is branch-free, so independent vectors interleave. Same rounding as
+    /// [`JointRotation::apply`]. The others (the mass matrix's columns that have not started)
+    /// are left alone.
     #[inline(always)]
     pub fn apply_columns<const N: usize>(
         &self,
         fixed: &Matrix3<T>,
         axis: &Vector3<T>,
         v: &mut [[T; N]; 3],
+        active: Range<usize>,
     ) {
-        let (s, c) = (self.sin, self.cos);
+        self.turn_columns(axis, v, active.clone(), self.sin);
+        if !self.fixed_is_identity {
+            for_each_column(v, active, |u| rotate(fixed, u));
+        }
+    }
+
+    /// `Eᵀ v` for the vectors `k ∈ active`, as [`JointRotation::apply_columns`]; same rounding
+    /// as [`JointRotation::apply_transpose`].
+    #[inline(always)]
+    pub fn apply_transpose_columns<const N: usize>(
+        &self,
+        fixed: &Matrix3<T>,
+        axis: &Vector3<T>,
+        v: &mut [[T; N]; 3],
+        active: Range<usize>,
+    ) {
+        if !self.fixed_is_identity {
+            for_each_column(v, active.clone(), |u| unrotate(fixed, u));
+        }
+        self.turn_columns(axis, v, active, -self.sin);
+    }
+
+    /// `Rot(axis, ±θ) v` for the vectors `k ∈ active` (`s` is `±sin θ`).
+    #[inline(always)]
+    fn turn_columns<const N: usize>(
+        &self,
+        axis: &Vector3<T>,
+        v: &mut [[T; N]; 3],
+        active: Range<usize>,
+        s: T,
+    ) {
+        let c = self.cos;
         let [x, y, z] = v;
         match self.turn {
             Turn::X => {
-                for k in 0..N {
+                for k in active {
                     (y[k], z[k]) = (c * y[k] - s * z[k], s * y[k] + c * z[k]);
                 }
             }
             Turn::Y => {
-                for k in 0..N {
+                for k in active {
                     (x[k], z[k]) = (c * x[k] + s * z[k], c * z[k] - s * x[k]);
                 }
             }
             Turn::Z => {
-                for k in 0..N {
+                for k in active {
                     (x[k], y[k]) = (c * x[k] - s * y[k], s * x[k] + c * y[k]);
                 }
             }
-            Turn::General => {
-                for k in 0..N {
-                    let t = self.turn(axis, &Vector3::new(x[k], y[k], z[k]), s);
-                    (x[k], y[k], z[k]) = (t.x, t.y, t.z);
-                }
-            }
+            Turn::General => for_each_column(v, active, |u| self.turn(axis, u, s)),
             Turn::None => {}
-        }
-        if !self.fixed_is_identity {
-            for k in 0..N {
-                let t = rotate(fixed, &Vector3::new(x[k], y[k], z[k]));
-                (x[k], y[k], z[k]) = (t.x, t.y, t.z);
-            }
         }
     }
 
@@ -293,24 +384,44 @@ impl<T: Real> JointRotation<T> {
         axis: &Vector3<T>,
         s: &Matrix3<T>,
     ) -> Matrix3<T> {
-        // E S Eᵀ = E (E S)ᵀ because S is symmetric: rotate the columns, then the rows, each
-        // three at once (one dispatch on the joint kind for each).
-        let mut a = [
-            [s[(0, 0)], s[(0, 1)], s[(0, 2)]],
-            [s[(1, 0)], s[(1, 1)], s[(1, 2)]],
-            [s[(2, 0)], s[(2, 1)], s[(2, 2)]],
-        ];
-        self.apply_columns(fixed, axis, &mut a);
-        // a[r][k] is (E S)[(r, k)]; its transpose holds the rows of E S as vectors.
-        let mut b = [
-            [a[0][0], a[1][0], a[2][0]],
-            [a[0][1], a[1][1], a[2][1]],
-            [a[0][2], a[1][2], a[2][2]],
-        ];
-        self.apply_columns(fixed, axis, &mut b);
-        Matrix3::new(
-            b[0][0], b[0][1], b[0][2], b[1][0], b[1][1], b[1][2], b[2][0], b[2][1], b[2][2],
-        )
+        let turned = match self.turn {
+            Turn::X => self.turn_symmetric_in_plane(s, 1, 2),
+            Turn::Y => self.turn_symmetric_in_plane(s, 2, 0),
+            Turn::Z => self.turn_symmetric_in_plane(s, 0, 1),
+            Turn::General => sandwich(s, |v| self.turn(axis, v, self.sin)),
+            Turn::None => *s,
+        };
+        if self.fixed_is_identity {
+            turned
+        } else {
+            sandwich(&turned, |v| rotate(fixed, v))
+        }
+    }
+
+    /// `Rot S Rotᵀ` for a turn in the coordinate plane `(i, j)` (`vᵢ ← c vᵢ − s vⱼ`,
+    /// `vⱼ ← s vᵢ + c vⱼ`): the entries off the plane rotate as a pair, the one on the axis
+    /// stays, and the in-plane block turns by the double angle. 21 operations instead of the 36
+    /// of turning the columns and then the rows.
+    #[inline(always)]
+    fn turn_symmetric_in_plane(&self, m: &Matrix3<T>, i: usize, j: usize) -> Matrix3<T> {
+        let k = 3 - i - j;
+        let (c, s) = (self.cos, self.sin);
+        let (cos2, sin2) = (c * c - s * s, (c + c) * s);
+        let half = T::lit(0.5);
+        let mean = (m[(i, i)] + m[(j, j)]) * half;
+        let deviation = (m[(i, i)] - m[(j, j)]) * half;
+        let d = deviation * cos2 - m[(i, j)] * sin2;
+        let ij = deviation * sin2 + m[(i, j)] * cos2;
+        let ik = c * m[(i, k)] - s * m[(j, k)];
+        let jk = s * m[(i, k)] + c * m[(j, k)];
+        let mut out = Matrix3::zeros();
+        out[(i, i)] = mean + d;
+        out[(j, j)] = mean - d;
+        out[(k, k)] = m[(k, k)];
+        (out[(i, j)], out[(j, i)]) = (ij, ij);
+        (out[(i, k)], out[(k, i)]) = (ik, ik);
+        (out[(j, k)], out[(k, j)]) = (jk, jk);
+        out
     }
 
     /// The full matrix `E`.

@@ -10,16 +10,52 @@
 /// `(sin x, cos x)` in f64.
 #[inline(always)]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
+    if !f64_in_reduction_range(x) {
+        return (libm::sin(x), libm::cos(x));
+    }
+    sin_cos_f64_reduced(x)
+}
+
+/// `(sin xᵢ, cos xᵢ)` for every element, bit for bit what [`sin_cos_f64`] gives each. One
+/// branch for the whole array (are all arguments in range?) and a branch-free body, so the
+/// compiler evaluates two angles per SSE2 instruction: a chain's six joint angles cost about
+/// half of six separate calls.
+#[inline(always)]
+pub fn sin_cos_f64_all<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
+    if x.iter().all(|&x| f64_in_reduction_range(x)) {
+        for i in 0..N {
+            (s[i], c[i]) = sin_cos_f64_reduced(x[i]);
+        }
+    } else {
+        for i in 0..N {
+            (s[i], c[i]) = sin_cos_f64(x[i]);
+        }
+    }
+    (s, c)
+}
+
+/// Where the two-constant Cody–Waite reduction below is exact enough (NaN is not).
+#[inline(always)]
+fn f64_in_reduction_range(x: f64) -> bool {
+    x.abs() < 1.647_099_3e6
+}
+
+/// [`sin_cos_f64`] for an `x` in the reduction range, without a branch: the quadrant comes
+/// from the bits of the rounded quotient and selects by arithmetic, so that the same code runs
+/// for every angle and vectorises across angles.
+#[inline(always)]
+fn sin_cos_f64_reduced(x: f64) -> (f64, f64) {
     const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
     const PIO2_1: f64 = 1.570_796_326_734_125_6;
     const PIO2_2: f64 = 6.077_100_506_303_966e-11;
     const PIO2_2T: f64 = 2.022_266_248_795_950_6e-21;
-    // Adding and removing 1.5·2⁵² rounds to the nearest integer in the current rounding mode.
+    // Adding 1.5·2⁵² rounds to the nearest integer in the current rounding mode and leaves
+    // that integer, two's complement, in the low bits of the mantissa.
     const TO_INT: f64 = 1.5 / f64::EPSILON;
-    if x.is_nan() || x.abs() >= 1.647_099_3e6 {
-        return (libm::sin(x), libm::cos(x));
-    }
-    let k = x * INV_PIO2 + TO_INT - TO_INT;
+    let shifted = x * INV_PIO2 + TO_INT;
+    let k = shifted - TO_INT;
     // x − k·π/2 as the double-double y0 + y1 (two rounds of fdlibm's __rem_pio2 medium case;
     // k·PIO2_1 and k·PIO2_2 are exact because those constants have 33 significant bits).
     let r = x - k * PIO2_1;
@@ -30,12 +66,23 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     let y1 = (t - y0) - w;
     let s = kernel_sin(y0, y1);
     let c = kernel_cos(y0, y1);
-    match (k as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    in_quadrant(s, c, shifted.to_bits() as u32)
+}
+
+/// `(sin, cos)` of `y + q·π/2` from `s = sin y`, `c = cos y`, for `q` mod 4 in the low bits of
+/// `quadrant`: `(s, c)`, `(c, −s)`, `(−s, −c)`, `(−c, s)` for `q = 0..3`, i.e. swap when `q` is
+/// odd, negate the sine when `q ≥ 2` and the cosine when `q` is 1 or 2. Written as selects
+/// (no jumps), so every angle runs the same code and the compiler vectorises across angles.
+#[inline(always)]
+fn in_quadrant<T: Copy + core::ops::Neg<Output = T>>(s: T, c: T, quadrant: u32) -> (T, T) {
+    let (sin, cos) = if quadrant & 1 == 1 { (c, s) } else { (s, c) };
+    let sin = if quadrant & 2 != 0 { -sin } else { sin };
+    let cos = if quadrant.wrapping_add(1) & 2 != 0 {
+        -cos
+    } else {
+        cos
+    };
+    (sin, cos)
 }
 
 /// fdlibm `__kernel_sin(x, y, 1)`: sin(x + y) for |x + y| ≤ π/4, y the tail of x.
@@ -76,26 +123,53 @@ fn kernel_cos(x: f64, y: f64) -> f64 {
 /// |x| < 8192; larger or non-finite arguments go to `libm`.
 #[inline(always)]
 pub fn sin_cos_f32(x: f32) -> (f32, f32) {
+    if !f32_in_reduction_range(x) {
+        return (libm::sinf(x), libm::cosf(x));
+    }
+    sin_cos_f32_reduced(x)
+}
+
+/// `(sin xᵢ, cos xᵢ)` for every element, bit for bit what [`sin_cos_f32`] gives each, with
+/// one branch for the whole array (as [`sin_cos_f64_all`]).
+#[inline(always)]
+pub fn sin_cos_f32_all<const N: usize>(x: &[f32; N]) -> ([f32; N], [f32; N]) {
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
+    if x.iter().all(|&x| f32_in_reduction_range(x)) {
+        for i in 0..N {
+            (s[i], c[i]) = sin_cos_f32_reduced(x[i]);
+        }
+    } else {
+        for i in 0..N {
+            (s[i], c[i]) = sin_cos_f32(x[i]);
+        }
+    }
+    (s, c)
+}
+
+/// Where the three-part reduction below keeps `k·P1`, `k·P2` exact (NaN is not).
+#[inline(always)]
+fn f32_in_reduction_range(x: f32) -> bool {
+    x.abs() < 8192.0
+}
+
+/// [`sin_cos_f32`] for an `x` in the reduction range, without a branch.
+#[inline(always)]
+fn sin_cos_f32_reduced(x: f32) -> (f32, f32) {
     const INV_PIO2: f32 = core::f32::consts::FRAC_2_PI;
     // π/2 split so that k·P1 and k·P2 are exact for |k| < 2¹².
     const P1: f32 = 1.570_312_5;
     const P2: f32 = 4.837_513e-4;
     const P3: f32 = 7.549_79e-8;
+    // As in f64: the rounded quotient, two's complement, in the low mantissa bits.
     const TO_INT: f32 = 1.5 / f32::EPSILON;
-    if x.is_nan() || x.abs() >= 8192.0 {
-        return (libm::sinf(x), libm::cosf(x));
-    }
-    let k = x * INV_PIO2 + TO_INT - TO_INT;
+    let shifted = x * INV_PIO2 + TO_INT;
+    let k = shifted - TO_INT;
     let y = ((x - k * P1) - k * P2) - k * P3;
     let z = y * y;
     let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * y + y;
     let c = ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
-    match (k as i32) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    in_quadrant(s, c, shifted.to_bits())
 }
 
 #[cfg(test)]
@@ -138,6 +212,39 @@ mod tests {
         assert!(s.is_nan() && c.is_nan());
         let (s, c) = sin_cos_f64(f64::INFINITY);
         assert!(s.is_nan() && c.is_nan());
+    }
+
+    /// The array versions against the one-angle versions, bit for bit, f64 and f32.
+    fn assert_all_at_once_matches<const N: usize>(x: [f64; N]) {
+        let (s, c) = sin_cos_f64_all(&x);
+        let x32 = x.map(|x| x as f32);
+        let (s32, c32) = sin_cos_f32_all(&x32);
+        for i in 0..N {
+            let (si, ci) = sin_cos_f64(x[i]);
+            assert_eq!(
+                (s[i].to_bits(), c[i].to_bits()),
+                (si.to_bits(), ci.to_bits()),
+                "f64 {}",
+                x[i]
+            );
+            let (si, ci) = sin_cos_f32(x32[i]);
+            assert_eq!(
+                (s32[i].to_bits(), c32[i].to_bits()),
+                (si.to_bits(), ci.to_bits()),
+                "f32 {}",
+                x32[i]
+            );
+        }
+    }
+
+    #[test]
+    fn all_at_once_is_bit_for_bit_each_alone() {
+        // Every quadrant and both signs, in range (the branch-free path) ...
+        assert_all_at_once_matches([0.3, -2.0, 3.5, -4.8, 100.25, -1e3, -0.0]);
+        // ... and mixed with out-of-range and non-finite angles, which send the whole array
+        // down the per-element path.
+        assert_all_at_once_matches([0.3, -2.0, 3.5, -4.8, 1e4, 2.0e6]);
+        assert_all_at_once_matches([0.7, f64::NAN, -f64::INFINITY]);
     }
 
     #[test]

@@ -4,7 +4,6 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
-use crate::inertia::BodyInertia;
 use crate::spatial::JointRotation;
 
 /// Per-joint scratch space for a chain of `N` joints.
@@ -28,8 +27,6 @@ pub struct Workspace<T: Real, const N: usize> {
     pub(crate) world_rotation: [Matrix3<T>; N],
     /// Origin of body `i` in the base frame.
     pub(crate) world_translation: [Vector3<T>; N],
-    /// Composite inertia of bodies `i..N`, in body `i`'s frame.
-    pub(crate) composite: [BodyInertia<T>; N],
 }
 
 impl<T: Real, const N: usize> Default for Workspace<T, N> {
@@ -53,7 +50,6 @@ impl<T: Real, const N: usize> Workspace<T, N> {
             moment: [v; N],
             world_rotation: [m; N],
             world_translation: [v; N],
-            composite: [BodyInertia::zero(); N],
         }
     }
 }

@@ -19,52 +19,52 @@ fn objects<const N: usize>() -> [(&'static str, usize, usize); 10] {
         (
             "model f64",
             words::<FfiModel<f64, N>>(),
-            at(ZEROG_MODEL_F64_WORDS, 86),
+            at(ZEROG_MODEL_F64_WORDS, 73),
         ),
         (
             "model f32",
             words::<FfiModel<f32, N>>(),
-            at(ZEROG_MODEL_F32_WORDS, 44),
+            at(ZEROG_MODEL_F32_WORDS, 38),
         ),
         (
             "pd+ f64",
             words::<FfiController<f64, PdPlusLaw<f64, N>, N>>(),
-            at(ZEROG_PD_PLUS_F64_WORDS, 105),
+            at(ZEROG_PD_PLUS_F64_WORDS, 94),
         ),
         (
             "pd+ f32",
             words::<FfiController<f32, PdPlusLaw<f32, N>, N>>(),
-            at(ZEROG_PD_PLUS_F32_WORDS, 54),
+            at(ZEROG_PD_PLUS_F32_WORDS, 48),
         ),
         (
             "vs f64",
             words::<FfiController<f64, VariableStructureLaw<f64, N>, N>>(),
-            at(ZEROG_VS_F64_WORDS, 107),
+            at(ZEROG_VS_F64_WORDS, 96),
         ),
         (
             "vs f32",
             words::<FfiController<f32, VariableStructureLaw<f32, N>, N>>(),
-            at(ZEROG_VS_F32_WORDS, 55),
+            at(ZEROG_VS_F32_WORDS, 49),
         ),
         (
             "cascade f64",
             words::<FfiController<f64, CascadeLaw<f64, N>, N>>(),
-            at(ZEROG_CASCADE_F64_WORDS, 109),
+            at(ZEROG_CASCADE_F64_WORDS, 98),
         ),
         (
             "cascade f32",
             words::<FfiController<f32, CascadeLaw<f32, N>, N>>(),
-            at(ZEROG_CASCADE_F32_WORDS, 56),
+            at(ZEROG_CASCADE_F32_WORDS, 50),
         ),
         (
             "computed torque f64",
             words::<FfiController<f64, ComputedTorqueLaw<f64, N>, N>>(),
-            at(ZEROG_COMPUTED_TORQUE_F64_WORDS, 105),
+            at(ZEROG_COMPUTED_TORQUE_F64_WORDS, 94),
         ),
         (
             "computed torque f32",
             words::<FfiController<f32, ComputedTorqueLaw<f32, N>, N>>(),
-            at(ZEROG_COMPUTED_TORQUE_F32_WORDS, 54),
+            at(ZEROG_COMPUTED_TORQUE_F32_WORDS, 48),
         ),
     ]
 }
