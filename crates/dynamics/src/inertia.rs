@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
-use crate::spatial::{JointRotation, compose, dot, rotate, skew};
+use crate::spatial::{JointRotation, rotate, rotate_symmetric, skew};
 
 /// A rigid body's inertial parameters, expressed in (and about the origin of) some frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,7 +69,7 @@ impl<T: Real> BodyInertia<T> {
     /// and origin `translation`.
     pub fn transformed(&self, rotation: &Matrix3<T>, translation: &Vector3<T>) -> Self {
         let h = rotate(rotation, &self.first_moment);
-        let rotated = compose(&compose(rotation, &self.inertia), &rotation.transpose());
+        let rotated = rotate_symmetric(rotation, &self.inertia);
         self.shifted(h, rotated, translation)
     }
 
@@ -90,29 +90,30 @@ impl<T: Real> BodyInertia<T> {
     /// axes) seen from a reference point moved by `translation`.
     #[inline(always)]
     fn shifted(&self, h: Vector3<T>, rotated: Matrix3<T>, translation: &Vector3<T>) -> Self {
-        // Shifting the reference point by r adds −[r×][h×] − [h×][r×] − m[r×]², which is
-        // (2 r·h + m|r|²)·1 − r hᵀ − h rᵀ − m r rᵀ: symmetric, formed entry by entry.
+        // Moving the reference point by r adds −[r×][h×] − [h×][r×] − m[r×]² to the inertia,
+        // which with the new first moment h' = h + m r is (r·h' + r·h) 1 − (r h'ᵀ + h rᵀ):
+        // entry (a, b) off the diagonal is −(r_a h'_b + h_a r_b), and with
+        // g_c = r_c (h'_c + h_c) the diagonal gains the two g of the other axes.
         let r = translation;
-        let m = self.mass;
-        let diagonal = (dot(r, &h) + dot(r, &h)) + dot(r, r) * m;
-        let entry = |a: usize, b: usize| -(r[a] * h[b] + h[a] * r[b] + m * r[a] * r[b]);
-        let (xx, yy, zz) = (entry(0, 0), entry(1, 1), entry(2, 2));
-        let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));
-        let shift = Matrix3::new(
-            diagonal + xx,
+        let moved = h + r * self.mass;
+        let g = r.component_mul(&(moved + h));
+        let off = |a: usize, b: usize| rotated[(a, b)] - (r[a] * moved[b] + h[a] * r[b]);
+        let (xy, xz, yz) = (off(0, 1), off(0, 2), off(1, 2));
+        let inertia = Matrix3::new(
+            rotated[(0, 0)] + (g.y + g.z),
             xy,
             xz,
             xy,
-            diagonal + yy,
+            rotated[(1, 1)] + (g.x + g.z),
             yz,
             xz,
             yz,
-            diagonal + zz,
+            rotated[(2, 2)] + (g.x + g.y),
         );
         Self {
-            mass: m,
-            first_moment: h + r * m,
-            inertia: rotated + shift,
+            mass: self.mass,
+            first_moment: moved,
+            inertia,
         }
     }
 

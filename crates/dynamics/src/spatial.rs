@@ -158,6 +158,27 @@ pub fn compose<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
     Matrix3::from_columns(&[c0, c1, c2])
 }
 
+/// `R S Rᵀ` for a symmetric `S`: `A = R S` in full, then only the six distinct entries of
+/// `A Rᵀ` (75 operations where two products take 90), exactly symmetric.
+#[inline(always)]
+pub fn rotate_symmetric<T: Real>(r: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
+    let a = compose(r, s);
+    let entry =
+        |i: usize, j: usize| a[(i, 0)] * r[(j, 0)] + a[(i, 1)] * r[(j, 1)] + a[(i, 2)] * r[(j, 2)];
+    let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));
+    Matrix3::new(
+        entry(0, 0),
+        xy,
+        xz,
+        xy,
+        entry(1, 1),
+        yz,
+        xz,
+        yz,
+        entry(2, 2),
+    )
+}
+
 /// `a × b`, written out.
 #[inline(always)]
 pub fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
@@ -394,7 +415,7 @@ impl<T: Real> JointRotation<T> {
         if self.fixed_is_identity {
             turned
         } else {
-            sandwich(&turned, |v| rotate(fixed, v))
+            rotate_symmetric(fixed, &turned)
         }
     }
 
