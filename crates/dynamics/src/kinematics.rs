@@ -16,14 +16,16 @@ pub(crate) fn joint_placements<T: Real, const N: usize>(
 ) {
     // Every angle at once, prismatic coordinates too (their values go unused): the angles
     // share vector instructions, which costs less than skipping a few.
-    let (sin, cos) = T::joint_sin_cos_all(&q.data.0[0]);
+    let offsets = model.angle_offsets();
+    let angles: [T; N] = core::array::from_fn(|i| q[i] + offsets[i]);
+    let (sin, cos) = T::joint_sin_cos_all(&angles);
     for i in 0..N {
         let joint = model.joint(i);
         let shape = model.shape(i);
         match joint.kind {
             JointKind::Revolute => {
                 ws.rotation[i] = JointRotation::revolute(
-                    shape.rotation_is_identity,
+                    shape.skip_fixed_rotation,
                     shape.axis_kind,
                     sin[i],
                     cos[i],
@@ -31,7 +33,7 @@ pub(crate) fn joint_placements<T: Real, const N: usize>(
                 ws.translation[i] = joint.translation;
             }
             JointKind::Prismatic => {
-                ws.rotation[i] = JointRotation::prismatic(shape.rotation_is_identity);
+                ws.rotation[i] = JointRotation::prismatic(shape.skip_fixed_rotation);
                 ws.translation[i] =
                     joint.translation + rotate(&joint.rotation, &(joint.axis * q[i]));
             }
@@ -52,7 +54,7 @@ pub(crate) fn world_placements<T: Real, const N: usize>(
         let joint = model.joint(i);
         // R E, row by row: each row r of R becomes (Eᵀ rᵀ)ᵀ. nalgebra stores R by columns,
         // which is its three rows stored by component, as `apply_transpose_columns` takes them;
-        // for an axis-aligned joint that is 12 operations instead of a 27-multiply product.
+        // for an axis-aligned joint that is 18 operations instead of the product's 45.
         ws.rotation[i].apply_transpose_columns(
             &joint.rotation,
             &joint.axis,

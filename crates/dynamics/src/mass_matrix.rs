@@ -23,13 +23,14 @@ pub fn mass_matrix<T: Real, const N: usize>(
 /// CRBA on placements already in `ws` (forward dynamics shares them with its bias pass).
 ///
 /// One sweep from the tip to the base. At body `i` the composite inertia of bodies `i..N` gives
-/// the force column `Ic·Sᵢ`; every column started so far is projected on `Sᵢ` (row `i` of the
-/// lower triangle), then all columns and the composite move one joint inward together. The
-/// columns are kept by component (`f[0][k]` is `f.x` of column `k`), so each joint's rotation
-/// kind is dispatched once per step rather than once per entry, and the columns, which do not
-/// depend on each other, interleave and vectorise instead of each walking its own chain.
-/// Columns not yet started are zero and cost a little arithmetic, not a branch: the cost does
-/// not depend on `q`.
+/// the force column `Ic·Sᵢ`; every column started so far (`i..N`) is projected on `Sᵢ` (row `i`
+/// of the lower triangle), then those columns and the composite move one joint inward
+/// together. The columns are kept by component (`f[0][k]` is `f.x` of column `k`), so each
+/// joint's rotation kind is dispatched once per step rather than once per entry, and the
+/// columns, which do not depend on each other, interleave and vectorise instead of each
+/// walking its own chain. The sweep is unrolled (`for_each_body_tip_to_base!`), so each body's
+/// column loops have a fixed length and columns not yet started cost nothing; which columns
+/// are worked on depends on the body only, never on `q`.
 // The last unrolled copy's update of `outer` has no reader (the lint sees every copy).
 #[allow(unused_assignments)]
 pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
@@ -51,7 +52,10 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
         // The spatial force Ic·Sᵢ, at body i's origin: for a unit rotation about s,
         // f = s × h, n = I s; for a unit translation along s, f = m s, n = h × s.
         let (fi, ni): (Vector3<T>, Vector3<T>) = match joint.kind {
-            JointKind::Revolute => (cross(s, &c.first_moment), axis_kind.matrix_times(&c.inertia, s)),
+            JointKind::Revolute => (
+                cross(s, &c.first_moment),
+                axis_kind.matrix_times(&c.inertia, s),
+            ),
             JointKind::Prismatic => (s * c.mass, c.first_moment.cross(s)),
         };
         for a in 0..3 {

@@ -81,16 +81,70 @@ pub struct Joint<T: Real> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct JointShape {
     pub axis_kind: AxisKind,
-    pub rotation_is_identity: bool,
+    /// The recursions may skip the joint's fixed rotation `R₀`: it is the identity, or a turn
+    /// about the joint's own axis that the model's angle offset takes over.
+    pub skip_fixed_rotation: bool,
 }
 
 impl JointShape {
-    fn of<T: Real>(joint: &Joint<T>) -> Self {
-        Self {
-            axis_kind: AxisKind::of(&joint.axis),
-            rotation_is_identity: joint.rotation == Matrix3::identity(),
-        }
+    /// The shape of `joint`, and its angle offset: `φ` when `R₀` turns about the joint's own
+    /// coordinate axis `a` by `φ`, else 0. Then `R₀ Rot(a, q) = Rot(a, q + φ)`, so the joint
+    /// turns by `q + φ` with no fixed rotation left. URDFs write such joints often (the UR
+    /// arms' shoulder and wrist: `rpy="0 π/2 0"` on a `y` axis), and the recursions then save
+    /// a full 3×3 rotation per vector.
+    fn of<T: Real>(joint: &Joint<T>) -> (Self, T) {
+        let axis_kind = AxisKind::of(&joint.axis);
+        let identity = joint.rotation == Matrix3::identity();
+        let offset = match joint.kind {
+            JointKind::Revolute if !identity => turn_about_axis(&joint.rotation, axis_kind),
+            _ => None,
+        };
+        let shape = Self {
+            axis_kind,
+            skip_fixed_rotation: identity || offset.is_some(),
+        };
+        (shape, offset.unwrap_or(T::zero()))
     }
+
+    /// Shapes and angle offsets of a chain.
+    fn of_chain<T: Real, const N: usize>(joints: &[Joint<T>; N]) -> ([Self; N], [T; N]) {
+        let mut shapes = [Self {
+            axis_kind: AxisKind::General,
+            skip_fixed_rotation: false,
+        }; N];
+        let mut offsets = [T::zero(); N];
+        for i in 0..N {
+            (shapes[i], offsets[i]) = Self::of(&joints[i]);
+        }
+        (shapes, offsets)
+    }
+}
+
+/// The angle `φ` with `r = Rot(axis, φ)` for a coordinate axis, when `r` is that rotation to
+/// within rounding (4ε per entry, absolute: an `rpy` of a single angle about the axis gives
+/// it exactly, other rotations miss by far more). The folded joint then differs from
+/// `R₀ Rot(a, q)` by the rounding of `q + φ`, half an ulp of `q`: nothing in `f64`; in `f32`
+/// about 2e-4 rad on a continuous joint wound up to 5000 rad, where `q` itself is only known
+/// to that.
+fn turn_about_axis<T: Real>(r: &Matrix3<T>, kind: AxisKind) -> Option<T> {
+    // The plane (i, j) the turn acts in: vᵢ ← c vᵢ − s vⱼ, vⱼ ← s vᵢ + c vⱼ.
+    let (i, j, axis) = match kind {
+        AxisKind::X => (1, 2, Vector3::x()),
+        AxisKind::Y => (2, 0, Vector3::y()),
+        AxisKind::Z => (0, 1, Vector3::z()),
+        AxisKind::General => return None,
+    };
+    // Read (cos φ, sin φ) off r and check that r is the turn they make (no sine or cosine is
+    // evaluated: this runs at init on the firmware, whose stack is measured).
+    let (c, s) = (r[(i, i)], r[(j, i)]);
+    let turn = crate::spatial::axis_rotation(kind, &axis, s, c);
+    let tolerance = T::lit(4.0) * T::machine_epsilon();
+    let close = r
+        .iter()
+        .zip(turn.iter())
+        .all(|(a, b)| (*a - *b).abs() <= tolerance)
+        && (c * c + s * s - T::one()).abs() <= tolerance;
+    close.then(|| s.atan2(c))
 }
 
 /// Why a set of joints does not make a model.
@@ -154,6 +208,9 @@ impl core::error::Error for ModelError {}
 pub struct Model<T: Real, const N: usize> {
     joints: [Joint<T>; N],
     shapes: [JointShape; N],
+    /// Added to each joint coordinate before its sine and cosine (see `JointShape::of`), in
+    /// one array so that all angles load together.
+    angle_offsets: [T; N],
     gravity: Vector3<T>,
 }
 
@@ -220,8 +277,10 @@ impl<T: Real, const N: usize> Model<T, N> {
                 });
             }
         }
+        let (shapes, angle_offsets) = JointShape::of_chain(&joints);
         Ok(Self {
-            shapes: core::array::from_fn(|i| JointShape::of(&joints[i])),
+            shapes,
+            angle_offsets,
             joints,
             gravity,
         })
@@ -244,6 +303,11 @@ impl<T: Real, const N: usize> Model<T, N> {
 
     pub(crate) fn shape(&self, i: usize) -> &JointShape {
         &self.shapes[i]
+    }
+
+    /// See [`JointShape::of`].
+    pub(crate) fn angle_offsets(&self) -> &[T; N] {
+        &self.angle_offsets
     }
 
     /// Gravity in the base frame [m/s²]; zero for a space robot.
@@ -312,10 +376,13 @@ impl<T: Real, const N: usize> Model<T, N> {
                 body: j.body.cast(),
             }
         });
-        // Re-derive the shapes in the new type; the axis classification may only change when
-        // a non-axis-aligned unit vector rounds onto an axis, which is still correct.
+        // Re-derive the shapes and angle offsets in the new type; the axis classification (or
+        // whether a fixed rotation folds) may only change when a value rounds onto an axis or
+        // a turn, and either outcome is correct.
+        let (shapes, angle_offsets) = JointShape::of_chain(&joints);
         Model {
-            shapes: core::array::from_fn(|i| JointShape::of(&joints[i])),
+            shapes,
+            angle_offsets,
             joints,
             gravity: self.gravity.map(c),
         }
@@ -356,5 +423,69 @@ impl<T: Real, const N: usize> core::fmt::Display for Model<T, N> {
             )?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spatial::rpy_to_rotation;
+    use crate::{Workspace, body_poses};
+
+    fn revolute(axis: Vector3<f64>, rotation: Matrix3<f64>) -> Joint<f64> {
+        Joint {
+            kind: JointKind::Revolute,
+            continuous: false,
+            axis,
+            rotation,
+            translation: Vector3::new(0.1, -0.2, 0.3),
+            limits: JointLimits::default(),
+            drive: Drive {
+                armature: 0.0,
+                coulomb: 0.0,
+                viscous: 0.0,
+            },
+            body: BodyInertia::from_com(2.0, Vector3::new(0.05, 0.0, 0.1), Matrix3::identity()),
+        }
+    }
+
+    #[test]
+    fn a_fixed_turn_about_the_joint_axis_becomes_an_angle_offset() {
+        let (folded, offset) =
+            JointShape::of(&revolute(Vector3::y(), rpy_to_rotation(0.0, 0.7, 0.0)));
+        assert!(folded.skip_fixed_rotation);
+        assert!((offset - 0.7).abs() < 1e-15, "{offset}");
+        // A rotation about another axis stays a fixed rotation.
+        let (kept, offset) =
+            JointShape::of(&revolute(Vector3::y(), rpy_to_rotation(0.3, 0.0, 0.0)));
+        assert!(!kept.skip_fixed_rotation);
+        assert_eq!(offset, 0.0);
+        // So does one about the axis combined with a small tilt (well above rounding).
+        let (tilted, _) = JointShape::of(&revolute(Vector3::z(), rpy_to_rotation(1e-9, 0.0, 2.0)));
+        assert!(!tilted.skip_fixed_rotation);
+    }
+
+    #[test]
+    fn folded_joints_place_their_bodies_as_the_fixed_rotation_would() {
+        let r0 = rpy_to_rotation(0.0, core::f64::consts::FRAC_PI_2, 0.0);
+        let r1 = rpy_to_rotation(0.0, 0.0, -2.5);
+        let model = Model::new(
+            [revolute(Vector3::y(), r0), revolute(Vector3::z(), r1)],
+            Vector3::zeros(),
+        )
+        .unwrap();
+        assert!(model.shape(0).skip_fixed_rotation && model.shape(1).skip_fixed_rotation);
+        let mut ws = Workspace::new();
+        for q in [[0.0, 0.0], [0.4, -1.3], [-3.0, 2.9]] {
+            let poses = body_poses(&model, &mut ws, &nalgebra::SVector::from(q));
+            let turn = |axis: Vector3<f64>, angle: f64| {
+                nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), angle)
+                    .into_inner()
+            };
+            let expected0 = r0 * turn(Vector3::y(), q[0]);
+            let expected1 = expected0 * r1 * turn(Vector3::z(), q[1]);
+            assert!((poses[0].0 - expected0).abs().max() < 1e-15, "q = {q:?}");
+            assert!((poses[1].0 - expected1).abs().max() < 1e-15, "q = {q:?}");
+        }
     }
 }

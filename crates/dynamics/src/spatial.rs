@@ -230,7 +230,9 @@ fn sandwich<T: Real>(m: &Matrix3<T>, rotate: impl Fn(&Vector3<T>) -> Vector3<T>)
 /// factored form (just `sin q`, `cos q` and what kind of joint it is; `R₀` and the axis stay in
 /// the model): for an axis-aligned joint on an un-rotated origin (nearly every joint of a real
 /// arm) `E v` and `Eᵀ v` cost 6 operations instead of 15, which is most of what Pinocchio gains
-/// by specialising joint types at compile time.
+/// by specialising joint types at compile time. When `R₀` is itself a turn about the joint's
+/// axis by `φ`, the model folds it into the angle: the sine and cosine are of `q + φ` and `R₀`
+/// is skipped (`fixed_is_identity`).
 #[derive(Clone, Copy, Debug)]
 pub struct JointRotation<T: Real> {
     turn: Turn,
@@ -421,7 +423,7 @@ impl<T: Real> JointRotation<T> {
 
     /// `Rot S Rotᵀ` for a turn in the coordinate plane `(i, j)` (`vᵢ ← c vᵢ − s vⱼ`,
     /// `vⱼ ← s vᵢ + c vⱼ`): the entries off the plane rotate as a pair, the one on the axis
-    /// stays, and the in-plane block turns by the double angle. 21 operations instead of the 36
+    /// stays, and the in-plane block turns by the double angle. 23 operations instead of the 36
     /// of turning the columns and then the rows.
     #[inline(always)]
     fn turn_symmetric_in_plane(&self, m: &Matrix3<T>, i: usize, j: usize) -> Matrix3<T> {

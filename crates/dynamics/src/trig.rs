@@ -22,15 +22,34 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
 /// half of six separate calls.
 #[inline(always)]
 pub fn sin_cos_f64_all<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-    let mut s = [0.0; N];
-    let mut c = [0.0; N];
-    if x.iter().all(|&x| f64_in_reduction_range(x)) {
+    all_at_once(x, f64_in_reduction_range, sin_cos_f64_reduced, sin_cos_f64)
+}
+
+/// `(sin xᵢ, cos xᵢ)` for every element, bit for bit what [`sin_cos_f32`] gives each, with
+/// one branch for the whole array (as [`sin_cos_f64_all`]).
+#[inline(always)]
+pub fn sin_cos_f32_all<const N: usize>(x: &[f32; N]) -> ([f32; N], [f32; N]) {
+    all_at_once(x, f32_in_reduction_range, sin_cos_f32_reduced, sin_cos_f32)
+}
+
+/// `reduced` on every element when all are `in_range`, else `alone` (the one-angle function
+/// with its fallback) on each.
+#[inline(always)]
+fn all_at_once<T: Copy + Default, const N: usize>(
+    x: &[T; N],
+    in_range: impl Fn(T) -> bool,
+    reduced: impl Fn(T) -> (T, T),
+    alone: impl Fn(T) -> (T, T),
+) -> ([T; N], [T; N]) {
+    let mut s = [T::default(); N];
+    let mut c = [T::default(); N];
+    if x.iter().all(|&x| in_range(x)) {
         for i in 0..N {
-            (s[i], c[i]) = sin_cos_f64_reduced(x[i]);
+            (s[i], c[i]) = reduced(x[i]);
         }
     } else {
         for i in 0..N {
-            (s[i], c[i]) = sin_cos_f64(x[i]);
+            (s[i], c[i]) = alone(x[i]);
         }
     }
     (s, c)
@@ -127,24 +146,6 @@ pub fn sin_cos_f32(x: f32) -> (f32, f32) {
         return (libm::sinf(x), libm::cosf(x));
     }
     sin_cos_f32_reduced(x)
-}
-
-/// `(sin xᵢ, cos xᵢ)` for every element, bit for bit what [`sin_cos_f32`] gives each, with
-/// one branch for the whole array (as [`sin_cos_f64_all`]).
-#[inline(always)]
-pub fn sin_cos_f32_all<const N: usize>(x: &[f32; N]) -> ([f32; N], [f32; N]) {
-    let mut s = [0.0; N];
-    let mut c = [0.0; N];
-    if x.iter().all(|&x| f32_in_reduction_range(x)) {
-        for i in 0..N {
-            (s[i], c[i]) = sin_cos_f32_reduced(x[i]);
-        }
-    } else {
-        for i in 0..N {
-            (s[i], c[i]) = sin_cos_f32(x[i]);
-        }
-    }
-    (s, c)
 }
 
 /// Where the three-part reduction below keeps `k·P1`, `k·P2` exact (NaN is not).

@@ -9,6 +9,8 @@
 
 /// The longest chain whose sweeps are unrolled (longer ones loop).
 pub(crate) const UNROLLED_BODIES: usize = 12;
+// The macros below list the copies `0 … 11` by hand: one per unrolled body.
+const _: () = assert!(UNROLLED_BODIES == 12, "extend the copy lists of the macros");
 
 /// `for_each_body_base_to_tip!(N, i => { ... })` runs the block for `i = 0, …, N − 1`, with `i`
 /// a compile-time constant in each copy when `N ≤ UNROLLED_BODIES`.

@@ -30,34 +30,34 @@
 #define ZEROG_NO_JOINT UINT32_MAX
 
 // 64-bit words of a [`ZerogModelF64`].
-#define ZEROG_MODEL_F64_WORDS (15 + (73 * ZEROG_DOF))
+#define ZEROG_MODEL_F64_WORDS (15 + (74 * ZEROG_DOF))
 
 // 64-bit words of a [`ZerogModelF32`].
-#define ZEROG_MODEL_F32_WORDS (11 + (38 * ZEROG_DOF))
+#define ZEROG_MODEL_F32_WORDS (14 + (38 * ZEROG_DOF))
 
 // 64-bit words of a [`ZerogPdPlusF64`].
-#define ZEROG_PD_PLUS_F64_WORDS (34 + (94 * ZEROG_DOF))
+#define ZEROG_PD_PLUS_F64_WORDS (34 + (95 * ZEROG_DOF))
 
 // 64-bit words of a [`ZerogPdPlusF32`].
-#define ZEROG_PD_PLUS_F32_WORDS (25 + (48 * ZEROG_DOF))
+#define ZEROG_PD_PLUS_F32_WORDS (21 + (49 * ZEROG_DOF))
 
 // 64-bit words of a [`ZerogVsF64`].
-#define ZEROG_VS_F64_WORDS (34 + (96 * ZEROG_DOF))
+#define ZEROG_VS_F64_WORDS (34 + (97 * ZEROG_DOF))
 
 // 64-bit words of a [`ZerogVsF32`].
-#define ZEROG_VS_F32_WORDS (25 + (49 * ZEROG_DOF))
+#define ZEROG_VS_F32_WORDS (21 + (50 * ZEROG_DOF))
 
 // 64-bit words of a [`ZerogCascadeF64`].
-#define ZEROG_CASCADE_F64_WORDS (37 + (98 * ZEROG_DOF))
+#define ZEROG_CASCADE_F64_WORDS (37 + (99 * ZEROG_DOF))
 
 // 64-bit words of a [`ZerogCascadeF32`].
-#define ZEROG_CASCADE_F32_WORDS (26 + (50 * ZEROG_DOF))
+#define ZEROG_CASCADE_F32_WORDS (23 + (51 * ZEROG_DOF))
 
 // 64-bit words of a [`ZerogComputedTorqueF64`].
-#define ZEROG_COMPUTED_TORQUE_F64_WORDS (34 + (94 * ZEROG_DOF))
+#define ZEROG_COMPUTED_TORQUE_F64_WORDS (34 + (95 * ZEROG_DOF))
 
 // 64-bit words of a [`ZerogComputedTorqueF32`].
-#define ZEROG_COMPUTED_TORQUE_F32_WORDS (25 + (48 * ZEROG_DOF))
+#define ZEROG_COMPUTED_TORQUE_F32_WORDS (21 + (49 * ZEROG_DOF))
 
 // What a call did. A `uint32_t` in C.
 enum ZerogStatus

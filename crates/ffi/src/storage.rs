@@ -15,25 +15,25 @@ use crate::pointer::check;
 use crate::status::ZerogStatus;
 
 /// 64-bit words of a [`ZerogModelF64`].
-pub const ZEROG_MODEL_F64_WORDS: usize = 15 + 73 * ZEROG_DOF;
+pub const ZEROG_MODEL_F64_WORDS: usize = 15 + 74 * ZEROG_DOF;
 /// 64-bit words of a [`ZerogModelF32`].
-pub const ZEROG_MODEL_F32_WORDS: usize = 11 + 38 * ZEROG_DOF;
+pub const ZEROG_MODEL_F32_WORDS: usize = 14 + 38 * ZEROG_DOF;
 /// 64-bit words of a [`ZerogPdPlusF64`].
-pub const ZEROG_PD_PLUS_F64_WORDS: usize = 34 + 94 * ZEROG_DOF;
+pub const ZEROG_PD_PLUS_F64_WORDS: usize = 34 + 95 * ZEROG_DOF;
 /// 64-bit words of a [`ZerogPdPlusF32`].
-pub const ZEROG_PD_PLUS_F32_WORDS: usize = 25 + 48 * ZEROG_DOF;
+pub const ZEROG_PD_PLUS_F32_WORDS: usize = 21 + 49 * ZEROG_DOF;
 /// 64-bit words of a [`ZerogVsF64`].
-pub const ZEROG_VS_F64_WORDS: usize = 34 + 96 * ZEROG_DOF;
+pub const ZEROG_VS_F64_WORDS: usize = 34 + 97 * ZEROG_DOF;
 /// 64-bit words of a [`ZerogVsF32`].
-pub const ZEROG_VS_F32_WORDS: usize = 25 + 49 * ZEROG_DOF;
+pub const ZEROG_VS_F32_WORDS: usize = 21 + 50 * ZEROG_DOF;
 /// 64-bit words of a [`ZerogCascadeF64`].
-pub const ZEROG_CASCADE_F64_WORDS: usize = 37 + 98 * ZEROG_DOF;
+pub const ZEROG_CASCADE_F64_WORDS: usize = 37 + 99 * ZEROG_DOF;
 /// 64-bit words of a [`ZerogCascadeF32`].
-pub const ZEROG_CASCADE_F32_WORDS: usize = 26 + 50 * ZEROG_DOF;
+pub const ZEROG_CASCADE_F32_WORDS: usize = 23 + 51 * ZEROG_DOF;
 /// 64-bit words of a [`ZerogComputedTorqueF64`].
-pub const ZEROG_COMPUTED_TORQUE_F64_WORDS: usize = 34 + 94 * ZEROG_DOF;
+pub const ZEROG_COMPUTED_TORQUE_F64_WORDS: usize = 34 + 95 * ZEROG_DOF;
 /// 64-bit words of a [`ZerogComputedTorqueF32`].
-pub const ZEROG_COMPUTED_TORQUE_F32_WORDS: usize = 25 + 48 * ZEROG_DOF;
+pub const ZEROG_COMPUTED_TORQUE_F32_WORDS: usize = 21 + 49 * ZEROG_DOF;
 
 /// A model (URDF kinematics, parameters, gravity) and its scratch workspace, in `f64`.
 #[repr(C)]

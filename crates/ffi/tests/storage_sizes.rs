@@ -19,7 +19,7 @@ fn objects<const N: usize>() -> [(&'static str, usize, usize); 10] {
         (
             "model f64",
             words::<FfiModel<f64, N>>(),
-            at(ZEROG_MODEL_F64_WORDS, 73),
+            at(ZEROG_MODEL_F64_WORDS, 74),
         ),
         (
             "model f32",
@@ -29,42 +29,42 @@ fn objects<const N: usize>() -> [(&'static str, usize, usize); 10] {
         (
             "pd+ f64",
             words::<FfiController<f64, PdPlusLaw<f64, N>, N>>(),
-            at(ZEROG_PD_PLUS_F64_WORDS, 94),
+            at(ZEROG_PD_PLUS_F64_WORDS, 95),
         ),
         (
             "pd+ f32",
             words::<FfiController<f32, PdPlusLaw<f32, N>, N>>(),
-            at(ZEROG_PD_PLUS_F32_WORDS, 48),
+            at(ZEROG_PD_PLUS_F32_WORDS, 49),
         ),
         (
             "vs f64",
             words::<FfiController<f64, VariableStructureLaw<f64, N>, N>>(),
-            at(ZEROG_VS_F64_WORDS, 96),
+            at(ZEROG_VS_F64_WORDS, 97),
         ),
         (
             "vs f32",
             words::<FfiController<f32, VariableStructureLaw<f32, N>, N>>(),
-            at(ZEROG_VS_F32_WORDS, 49),
+            at(ZEROG_VS_F32_WORDS, 50),
         ),
         (
             "cascade f64",
             words::<FfiController<f64, CascadeLaw<f64, N>, N>>(),
-            at(ZEROG_CASCADE_F64_WORDS, 98),
+            at(ZEROG_CASCADE_F64_WORDS, 99),
         ),
         (
             "cascade f32",
             words::<FfiController<f32, CascadeLaw<f32, N>, N>>(),
-            at(ZEROG_CASCADE_F32_WORDS, 50),
+            at(ZEROG_CASCADE_F32_WORDS, 51),
         ),
         (
             "computed torque f64",
             words::<FfiController<f64, ComputedTorqueLaw<f64, N>, N>>(),
-            at(ZEROG_COMPUTED_TORQUE_F64_WORDS, 94),
+            at(ZEROG_COMPUTED_TORQUE_F64_WORDS, 95),
         ),
         (
             "computed torque f32",
             words::<FfiController<f32, ComputedTorqueLaw<f32, N>, N>>(),
-            at(ZEROG_COMPUTED_TORQUE_F32_WORDS, 48),
+            at(ZEROG_COMPUTED_TORQUE_F32_WORDS, 49),
         ),
     ]
 }
