@@ -13,7 +13,7 @@
 #include "zerog.h"
 
 /* The controller is the only static object: its init builds the model inside the controller's
- * own storage (zerog_vs_f32_init_parameters), so no ZerogModelF32 is kept (2 224 bytes of RAM
+ * own storage (zerog_vs_f32_init_parameters), so no ZerogModelF32 is kept (1 936 bytes of RAM
  * that a firmware needs only to make the controller). */
 static ZerogVsF32 vs;
 

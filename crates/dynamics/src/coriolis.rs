@@ -16,7 +16,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use crate::inertia::BodyInertia;
 use crate::kinematics::{joint_placements, world_placements};
 use crate::model::{JointKind, Model};
-use crate::spatial::{cross, dot, rotate};
+use crate::spatial::{cross, dot, rotate, symmetric};
 use crate::{Real, Workspace};
 
 /// A spatial vector as (linear part at the base origin, angular part), or a wrench as
@@ -94,19 +94,10 @@ impl<T: Real> Variation<T> {
             let diagonal = if i == j { two_vh } else { T::zero() };
             diagonal - h[i] * vl[j] - vl[i] * h[j] + wi[(i, j)] + wi[(j, i)]
         };
-        let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));
-        let sigma = Matrix3::new(
-            entry(0, 0),
-            xy,
-            xz,
-            xy,
-            entry(1, 1),
-            yz,
-            xz,
-            yz,
-            entry(2, 2),
-        );
-        Self { a, sigma }
+        Self {
+            a,
+            sigma: symmetric(entry),
+        }
     }
 
     #[inline(always)]

@@ -163,8 +163,13 @@ pub fn compose<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
 #[inline(always)]
 pub fn rotate_symmetric<T: Real>(r: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
     let a = compose(r, s);
-    let entry =
-        |i: usize, j: usize| a[(i, 0)] * r[(j, 0)] + a[(i, 1)] * r[(j, 1)] + a[(i, 2)] * r[(j, 2)];
+    symmetric(|i, j| a[(i, 0)] * r[(j, 0)] + a[(i, 1)] * r[(j, 1)] + a[(i, 2)] * r[(j, 2)])
+}
+
+/// The symmetric matrix whose entries `(i, j)`, `i ≤ j`, are `entry(i, j)` (each evaluated
+/// once; the lower triangle mirrors them).
+#[inline(always)]
+pub(crate) fn symmetric<T: Real>(entry: impl Fn(usize, usize) -> T) -> Matrix3<T> {
     let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));
     Matrix3::new(
         entry(0, 0),

@@ -16,21 +16,7 @@ const _: () = assert!(UNROLLED_BODIES == 12, "extend the copy lists of the macro
 /// a compile-time constant in each copy when `N ≤ UNROLLED_BODIES`.
 macro_rules! for_each_body_base_to_tip {
     ($n:expr, $i:ident => $body:block) => {
-        if $n <= $crate::unroll::UNROLLED_BODIES {
-            $crate::unroll::for_each_body_base_to_tip!(
-                @copies $n, $i, $body, 0 1 2 3 4 5 6 7 8 9 10 11
-            );
-        } else {
-            for $i in 0..$n $body
-        }
-    };
-    (@copies $n:expr, $i:ident, $body:block, $($k:literal)*) => {
-        $(
-            if $k < $n {
-                let $i: usize = $k;
-                $body
-            }
-        )*
+        $crate::unroll::sweep!($n, $i, false, $body)
     };
 }
 pub(crate) use for_each_body_base_to_tip;
@@ -39,21 +25,29 @@ pub(crate) use for_each_body_base_to_tip;
 /// a compile-time constant in each copy when `N ≤ UNROLLED_BODIES`.
 macro_rules! for_each_body_tip_to_base {
     ($n:expr, $i:ident => $body:block) => {
+        $crate::unroll::sweep!($n, $i, true, $body)
+    };
+}
+pub(crate) use for_each_body_tip_to_base;
+
+/// Both sweeps: copy `k` is body `k` from the base, or from the tip when `$reverse`.
+macro_rules! sweep {
+    ($n:expr, $i:ident, $reverse:literal, $body:block) => {
         if $n <= $crate::unroll::UNROLLED_BODIES {
-            $crate::unroll::for_each_body_tip_to_base!(
-                @copies $n, $i, $body, 0 1 2 3 4 5 6 7 8 9 10 11
-            );
-        } else {
+            $crate::unroll::sweep!(@copies $n, $i, $reverse, $body, 0 1 2 3 4 5 6 7 8 9 10 11);
+        } else if $reverse {
             for $i in (0..$n).rev() $body
+        } else {
+            for $i in 0..$n $body
         }
     };
-    (@copies $n:expr, $i:ident, $body:block, $($k:literal)*) => {
+    (@copies $n:expr, $i:ident, $reverse:literal, $body:block, $($k:literal)*) => {
         $(
             if $k < $n {
-                let $i: usize = $n - 1 - $k;
+                let $i: usize = if $reverse { $n - 1 - $k } else { $k };
                 $body
             }
         )*
     };
 }
-pub(crate) use for_each_body_tip_to_base;
+pub(crate) use sweep;
