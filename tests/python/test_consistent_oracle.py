@@ -323,10 +323,21 @@ def test_zerog_matches_clarabel(identifications, model, case, prior_weight, caps
     nn_duals = np.array(oracle.z[-len(pb["nonnegative"]) :])
     active_bounds = [ident.parameter_names[pb["nonnegative"][i]] for i in np.flatnonzero(nn_duals > 1e-7)]
     if case == "inconsistent":
-        # The constraints cost a hundred times zerog's tolerance or more (~1e-7 of ||tau||^2),
-        # and the ones the truth violates are the ones that bind.
+        # The constraints cost a hundred times zerog's tolerance or more (~1e-7 of ||tau||^2).
+        # The unconstrained fit shows the truth's violations (link 6's pseudo-inertia, fc4 and
+        # fv6 negative), both solutions repair them (feasibility, checked above), and the
+        # friction bounds bind (convexity guarantees that some constraint the unconstrained
+        # fit violates binds; the friction columns are excited on their own). Link 6's cone
+        # need not bind: with fc4 and fv6 held at zero the optimum may sit strictly inside it,
+        # and does for some excitations (the design is seeded, but its SCP path moves with the
+        # last bits of the regressor, so a change of the dynamics' rounding gives another
+        # excitation: in one link 6 binds at both prior weights, in the next only at 1e-2).
         assert constraint_cost > 1e2 * ZEROG_GAP
-        assert {"fc4", "fv6"} <= set(active_bounds) and 6 in active_psd
+        x_free = y_free * pb["tau_norm"] / pb["scale"]
+        names = list(ident.parameter_names)
+        assert smallest_eigenvalues(x_free, 6)[5] < 0
+        assert x_free[names.index("fc4")] < 0 and x_free[names.index("fv6")] < 0
+        assert {"fc4", "fv6"} <= set(active_bounds)
 
     scale = np.maximum(np.abs(x_oracle), 1e-3 * np.abs(x_oracle).max())
     relative = np.abs(x - x_oracle) / scale
