@@ -8,24 +8,15 @@ use zerog_dynamics::{Model, Workspace, gravity_torque, inverse_dynamics};
 
 type V6 = SVector<f64, 6>;
 
+mod common;
+use common::model_with_drives;
+
 fn sample() -> ReferenceSample<f64, 6> {
     ReferenceSample {
         q: V6::from([0.3, -0.2, 0.4, 1.0, -0.5, 0.7]),
         qd: V6::from([0.5, -0.3, 0.2, 1.1, -0.7, 0.9]),
         qdd: V6::from([1.0, 0.5, -0.8, 2.0, 1.5, -2.5]),
     }
-}
-
-fn model_with_drives() -> Model<f64, 6> {
-    let mut model = Model::<f64, 6>::default_robot();
-    let mut p = model.parameters();
-    for i in 0..6 {
-        p.links[i][10] = 10.0;
-        p.links[i][11] = 50.0;
-        p.links[i][12] = 20.0;
-    }
-    model.set_parameters(&p).unwrap();
-    model
 }
 
 #[test]

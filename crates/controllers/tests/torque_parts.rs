@@ -9,18 +9,8 @@ use zerog_dynamics::{Model, Workspace, friction_torque, inverse_dynamics, mass_m
 
 type V6 = SVector<f64, 6>;
 
-/// The KR210 with armature and friction, so that every model term is non-zero.
-fn model() -> Model<f64, 6> {
-    let mut model = Model::<f64, 6>::default_robot();
-    let mut p = model.parameters();
-    for i in 0..6 {
-        p.links[i][10] = 10.0;
-        p.links[i][11] = 50.0;
-        p.links[i][12] = 20.0;
-    }
-    model.set_parameters(&p).unwrap();
-    model
-}
+mod common;
+use common::model_with_drives;
 
 fn trajectory() -> FourierTrajectory<f64, 6, 3> {
     let a = core::array::from_fn(|i| [0.2, -0.1, 0.05].map(|x| x * (1.0 + 0.1 * i as f64)));
@@ -85,9 +75,11 @@ fn check_sum_and_saturation<L: ControlLaw<f64, 6> + Clone>(law: L, ulps: f64) {
     for mode in [GravityMode::Ground, GravityMode::Space] {
         let reference = trajectory();
         let free = SafetyConfig::with_torque_limit(V6::repeat(f64::INFINITY));
-        let mut unlimited = Controller::new(&model(), mode, reference, law.clone(), &free).unwrap();
+        let mut unlimited =
+            Controller::new(&model_with_drives(), mode, reference, law.clone(), &free).unwrap();
         let limits = SafetyConfig::with_torque_limit(limit);
-        let mut limited = Controller::new(&model(), mode, reference, law.clone(), &limits).unwrap();
+        let mut limited =
+            Controller::new(&model_with_drives(), mode, reference, law.clone(), &limits).unwrap();
         for k in 0..60 {
             let torque = step_at(&mut unlimited, k).2.torque;
             let command = step_at(&mut limited, k).2;
@@ -142,14 +134,22 @@ fn parts_sum_to_the_torque_and_clip_to_the_command() {
     check_sum_and_saturation(computed_torque(), 1.0);
 }
 
+/// A controller of `law` in `mode` on the test model and trajectory, without torque limits.
+fn unlimited<L: ControlLaw<f64, 6>>(
+    law: L,
+    mode: GravityMode,
+) -> Controller<f64, 6, FourierTrajectory<f64, 6, 3>, L> {
+    let free = SafetyConfig::with_torque_limit(V6::repeat(f64::INFINITY));
+    Controller::new(&model_with_drives(), mode, trajectory(), law, &free).unwrap()
+}
+
 /// Runs `law` unlimited in `mode` for steps 0 to 5 (joint 5's velocity error is zero on the
 /// last) and returns the last step's parts, reference sample and measured state.
 fn last_step<L: ControlLaw<f64, 6>>(
     law: L,
     mode: GravityMode,
 ) -> (TorqueParts<f64, 6>, ReferenceSample<f64, 6>, V6, V6) {
-    let free = SafetyConfig::with_torque_limit(V6::repeat(f64::INFINITY));
-    let mut c = Controller::new(&model(), mode, trajectory(), law, &free).unwrap();
+    let mut c = unlimited(law, mode);
     let mut last = (V6::zeros(), V6::zeros());
     for k in 0..=5 {
         let (q, qd, _) = step_at(&mut c, k);
@@ -159,7 +159,9 @@ fn last_step<L: ControlLaw<f64, 6>>(
 }
 
 fn model_in(mode: GravityMode) -> Model<f64, 6> {
-    ModelFeedforward::new(&model(), mode).model().clone()
+    ModelFeedforward::new(&model_with_drives(), mode)
+        .model()
+        .clone()
 }
 
 #[test]
@@ -193,7 +195,8 @@ fn pd_plus_at_the_reference_in_space_mode_has_no_feedback() {
     let free = SafetyConfig::with_torque_limit(V6::repeat(f64::INFINITY));
     let law = PdPlusLaw::new(pd()).unwrap();
     let hold = Hold::new(q).unwrap();
-    let mut c = Controller::new(&model(), GravityMode::Space, hold, law, &free).unwrap();
+    let mut c =
+        Controller::new(&model_with_drives(), GravityMode::Space, hold, law, &free).unwrap();
     c.step(1e-3, &q, &V6::zeros());
     let parts = c.last_parts().unwrap();
     assert_eq!(parts.feedback, V6::zeros());
@@ -209,15 +212,11 @@ fn pd_plus_at_the_reference_in_space_mode_has_no_feedback() {
 
 #[test]
 fn cascade_feedback_is_the_inner_loop_on_the_outer_loops_reference() {
-    let free = SafetyConfig::with_torque_limit(V6::repeat(f64::INFINITY));
     for feedforward in [VelocityFeedforward::Desired, VelocityFeedforward::Off] {
         let gains = cascade_gains(feedforward);
         let law = CascadeLaw::new(&gains).unwrap();
-        let mut c =
-            Controller::new(&model(), GravityMode::Ground, trajectory(), law, &free).unwrap();
-        let pd_law = PdPlusLaw::new(pd()).unwrap();
-        let mut pd_plus =
-            Controller::new(&model(), GravityMode::Ground, trajectory(), pd_law, &free).unwrap();
+        let mut c = unlimited(law, GravityMode::Ground);
+        let mut pd_plus = unlimited(PdPlusLaw::new(pd()).unwrap(), GravityMode::Ground);
         // The cascade by hand: outer loop, x = v_ref − q̇, filtered ẋ, K_P* x + K_D* ẋ.
         let mut derivative = FilteredDerivative::new(gains.derivative_filter_time).unwrap();
         for k in 0..20 {
@@ -256,9 +255,8 @@ fn computed_torque_feedback_is_the_inertia_times_the_feedback_acceleration() {
 
 #[test]
 fn no_parts_before_a_step_while_faulted_and_after_reset() {
-    let free = SafetyConfig::with_torque_limit(V6::repeat(f64::INFINITY));
     let law = VariableStructureLaw::new(pd(), switching(0.0)).unwrap();
-    let mut c = Controller::new(&model(), GravityMode::Ground, trajectory(), law, &free).unwrap();
+    let mut c = unlimited(law, GravityMode::Ground);
     assert_eq!(c.last_parts(), None, "no step yet");
     let (q, qd, _) = step_at(&mut c, 1);
     assert!(c.last_parts().is_some());

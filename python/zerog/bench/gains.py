@@ -31,6 +31,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence
 
 import numpy as np
 
+from .text_file import read_text_file
+
 #: The controllers of the bench, by the name used on the command line and in files.
 CONTROLLERS = ("pd_plus", "variable_structure", "cascaded_pd_plus", "computed_torque")
 
@@ -117,12 +119,7 @@ def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[s
     checked: unknown sections or keys, missing required keys, negative or non-finite gains
     and wrong lengths are errors naming the file and the key."""
     path = Path(path)
-    if not path.is_file():
-        raise GainsError(f"gains file {str(path)!r} does not exist")
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as e:
-        raise GainsError(f"gains file {str(path)!r} cannot be read as text: {e}") from None
+    text = read_text_file(path, "gains file", GainsError)
     try:
         if path.suffix.lower() == ".toml":
             try:

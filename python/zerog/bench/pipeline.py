@@ -42,6 +42,7 @@ from ..records import RunMetadata, write_record
 from .closed_loop import Run, run_closed_loop
 from .gains import CONTROLLERS, TITLES, DesignRule, design_gains, joint_inertia, read_gains_file, switching_gain
 from .metrics import TrackingMetrics, tracking_metrics
+from .text_file import read_text_file
 from .trajectories import random_trajectory
 
 Mode = Literal["ground", "space"]
@@ -94,13 +95,7 @@ def prepare(options: BenchOptions) -> Prepared:
     if options.urdf is None:
         urdf_text = _native.DEFAULT_ROBOT_URDF
     else:
-        path = Path(options.urdf)
-        if not path.is_file():
-            raise BenchError(f"URDF {str(path)!r} does not exist")
-        try:
-            urdf_text = path.read_text()
-        except (OSError, UnicodeDecodeError) as e:
-            raise BenchError(f"URDF {str(path)!r} cannot be read as text: {e}") from None
+        urdf_text = read_text_file(Path(options.urdf), "URDF", BenchError)
     try:
         model = Model.from_urdf_string(urdf_text, base=options.base, tip=options.tip)
     except ValueError as e:

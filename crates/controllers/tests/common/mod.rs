@@ -47,6 +47,20 @@ pub const VISCOUS: [f64; 6] = [300.0, 300.0, 150.0, 25.0, 25.0, 15.0];
 /// Torque limits [N m] (assumed: the URDF's effort limits are unknown).
 pub const TORQUE_LIMIT: [f64; 6] = [20e3, 25e3, 12e3, 2e3, 2e3, 1.2e3];
 
+/// The KR210 with armature, Coulomb and viscous friction on every joint (10 kg m², 50 N m,
+/// 20 N m s), so that every term of the controllers' model is non-zero.
+pub fn model_with_drives() -> Model<f64, 6> {
+    let mut model = Model::<f64, 6>::default_robot();
+    let mut p = model.parameters();
+    for link in &mut p.links {
+        link[10] = 10.0;
+        link[11] = 50.0;
+        link[12] = 20.0;
+    }
+    model.set_parameters(&p).unwrap();
+    model
+}
+
 /// The paper's limits, eq. (12)–(14), converted to rad, rad/s, rad/s².
 pub fn paper_limits() -> (V6, V6, V6) {
     let deg = |v: [f64; 6]| V6::from(v) * (core::f64::consts::PI / 180.0);
