@@ -295,7 +295,11 @@ def test_zerog_matches_clarabel(identifications, model, case, prior_weight, caps
     estimate, zerog_seconds = best_of(3, lambda: ident.consistent(model, prior_weight=prior_weight))
     (x_oracle, oracle, clarabel_seconds), _ = best_of(3, lambda: solve_with_clarabel(pb))
     x = np.asarray(estimate.parameters)
-    assert str(oracle.status) == "Solved"
+    # At 1e-12 clarabel's residuals sit at the limit of double precision on these programs:
+    # on the inconsistent one it may stop at AlmostSolved with a duality gap of 1e-13 (seen
+    # after a 1-ulp change in the dynamics). What the comparison needs from it, the gap and the
+    # feasibility of its solution, is asserted on its own below.
+    assert str(oracle.status) in ("Solved", "AlmostSolved")
     assert oracle.obj_val - oracle.obj_val_dual <= CLARABEL_TOL
     assert estimate.relative_gap <= ZEROG_GAP
     # The same data term: zerog's reported residual is ||R x - r|| / ||tau|| of compressed().

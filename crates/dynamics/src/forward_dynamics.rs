@@ -4,8 +4,8 @@
 
 use nalgebra::SVector;
 
-use crate::kinematics::{body_motion, joint_placements};
-use crate::mass_matrix::mass_matrix_from_placements;
+use crate::kinematics::{body_motion, joint_rotations, store_placements};
+use crate::mass_matrix::mass_matrix_from_rotations;
 use crate::model::Model;
 use crate::rnea::{body_wrenches, joint_torques_from_forces};
 use crate::{Real, Workspace};
@@ -43,13 +43,16 @@ pub fn forward_dynamics<T: Real, const N: usize>(
     qd: &SVector<T, N>,
     tau: &SVector<T, N>,
 ) -> Result<SVector<T, N>, DynamicsError> {
-    joint_placements(model, ws, q);
+    // The mass matrix first, while the joint rotations are still a value in registers (see
+    // `joint_rotations`); then the same rotations go into the workspace for the bias pass.
+    let rotations = joint_rotations(model, q);
+    let m = mass_matrix_from_rotations(model, &rotations, q);
+    store_placements(model, ws, &rotations, q);
     let zero = SVector::<T, N>::zeros();
-    // Bias torques C q̇ + G: Newton–Euler with q̈ = 0, on the placements just computed.
+    // Bias torques C q̇ + G: Newton–Euler with q̈ = 0, on the placements just stored.
     body_motion(model, ws, qd, &zero);
     body_wrenches(model, ws);
     let bias = joint_torques_from_forces(model, ws, &zero);
-    let m = mass_matrix_from_placements(model, ws);
     let rhs = tau - bias;
     match m.cholesky() {
         Some(chol) => {

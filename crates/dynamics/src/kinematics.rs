@@ -3,9 +3,44 @@
 
 use nalgebra::{SVector, Vector3};
 
-use crate::model::{JointKind, Model};
+use crate::model::{Joint, JointKind, Model};
 use crate::spatial::{JointRotation, cross, rotate};
 use crate::{Real, Workspace};
+
+/// Every body's orientation in its parent at `q` (body `i` in body `i − 1`, the base for
+/// `i = 0`), as a value: a sweep that reads them right away (the mass matrix) keeps them in
+/// registers instead of reading back what was just stored in a [`Workspace`], possibly in
+/// other widths than it was stored (see `pair` for what that cost).
+#[inline(always)]
+pub(crate) fn joint_rotations<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    q: &SVector<T, N>,
+) -> [JointRotation<T>; N] {
+    // Every angle at once, prismatic coordinates too (their values go unused): the angles
+    // share vector instructions, which costs less than skipping a few.
+    let offsets = model.angle_offsets();
+    let angles: [T; N] = core::array::from_fn(|i| q[i] + offsets[i]);
+    let (sin, cos) = T::joint_sin_cos_all(&angles);
+    core::array::from_fn(|i| {
+        let shape = model.shape(i);
+        match model.joint(i).kind {
+            JointKind::Revolute => {
+                JointRotation::revolute(shape.skip_fixed_rotation, shape.axis_kind, sin[i], cos[i])
+            }
+            JointKind::Prismatic => JointRotation::prismatic(shape.skip_fixed_rotation),
+        }
+    })
+}
+
+/// Body `i`'s origin in its parent at coordinate `qi`: the joint's fixed offset, plus the
+/// travel along its axis for a prismatic joint.
+#[inline(always)]
+pub(crate) fn joint_origin<T: Real>(joint: &Joint<T>, qi: T) -> Vector3<T> {
+    match joint.kind {
+        JointKind::Revolute => joint.translation,
+        JointKind::Prismatic => joint.translation + rotate(&joint.rotation, &(joint.axis * qi)),
+    }
+}
 
 /// Fills `ws.rotation[i]` and `ws.translation[i]`: the pose of body `i` in body `i − 1`.
 #[inline(always)]
@@ -14,30 +49,20 @@ pub(crate) fn joint_placements<T: Real, const N: usize>(
     ws: &mut Workspace<T, N>,
     q: &SVector<T, N>,
 ) {
-    // Every angle at once, prismatic coordinates too (their values go unused): the angles
-    // share vector instructions, which costs less than skipping a few.
-    let offsets = model.angle_offsets();
-    let angles: [T; N] = core::array::from_fn(|i| q[i] + offsets[i]);
-    let (sin, cos) = T::joint_sin_cos_all(&angles);
+    store_placements(model, ws, &joint_rotations(model, q), q);
+}
+
+/// [`joint_placements`] with the rotations at `q` already computed.
+#[inline(always)]
+pub(crate) fn store_placements<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    ws: &mut Workspace<T, N>,
+    rotations: &[JointRotation<T>; N],
+    q: &SVector<T, N>,
+) {
+    ws.rotation = *rotations;
     for i in 0..N {
-        let joint = model.joint(i);
-        let shape = model.shape(i);
-        match joint.kind {
-            JointKind::Revolute => {
-                ws.rotation[i] = JointRotation::revolute(
-                    shape.skip_fixed_rotation,
-                    shape.axis_kind,
-                    sin[i],
-                    cos[i],
-                );
-                ws.translation[i] = joint.translation;
-            }
-            JointKind::Prismatic => {
-                ws.rotation[i] = JointRotation::prismatic(shape.skip_fixed_rotation);
-                ws.translation[i] =
-                    joint.translation + rotate(&joint.rotation, &(joint.axis * q[i]));
-            }
-        }
+        ws.translation[i] = joint_origin(model.joint(i), q[i]);
     }
 }
 

@@ -17,6 +17,7 @@
 
 mod coriolis;
 mod energy;
+mod force_columns;
 mod forward_dynamics;
 mod gravity;
 mod inertia;
@@ -24,6 +25,7 @@ mod inverse_dynamics;
 mod kinematics;
 mod mass_matrix;
 mod model;
+mod pair;
 mod parameters;
 mod regressor;
 mod rnea;

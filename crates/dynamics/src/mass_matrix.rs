@@ -3,45 +3,56 @@
 
 use nalgebra::{ArrayStorage, SMatrix, SVector, Vector3};
 
+use crate::force_columns::ForceColumns;
 use crate::inertia::BodyInertia;
-use crate::kinematics::joint_placements;
+use crate::kinematics::{joint_origin, joint_rotations};
 use crate::model::{JointKind, Model};
-use crate::spatial::cross;
+use crate::spatial::{JointRotation, cross};
 use crate::unroll::for_each_body_tip_to_base;
 use crate::{Real, Workspace};
 
-/// `M(q)`, symmetric positive definite for a physically consistent model.
+/// `M(q)`, symmetric positive definite for a physically consistent model. The workspace goes
+/// unused (the joint rotations stay a local value, see `joint_rotations`); it is taken so that
+/// every algorithm is called alike.
 pub fn mass_matrix<T: Real, const N: usize>(
     model: &Model<T, N>,
-    ws: &mut Workspace<T, N>,
+    _ws: &mut Workspace<T, N>,
     q: &SVector<T, N>,
 ) -> SMatrix<T, N, N> {
-    joint_placements(model, ws, q);
-    mass_matrix_from_placements(model, ws)
+    mass_matrix_from_rotations(model, &joint_rotations(model, q), q)
 }
 
-/// CRBA on placements already in `ws` (forward dynamics shares them with its bias pass).
-///
+/// CRBA at `q` with the joint rotations already computed there (forward dynamics shares them
+/// with its bias pass), the force columns kept where the scalar keeps them best
+/// ([`Real::ForceColumns`]).
+pub(crate) fn mass_matrix_from_rotations<T: Real, const N: usize>(
+    model: &Model<T, N>,
+    rotations: &[JointRotation<T>; N],
+    q: &SVector<T, N>,
+) -> SMatrix<T, N, N> {
+    crba_sweep::<T, T::ForceColumns<N>, N>(model, rotations, q)
+}
+
 /// One sweep from the tip to the base. At body `i` the composite inertia of bodies `i..N` gives
 /// the force column `Ic·Sᵢ`; every column started so far (`i..N`) is projected on `Sᵢ` (row `i`
 /// of the lower triangle), then those columns and the composite move one joint inward
-/// together. The columns are kept by component (`f[0][k]` is `f.x` of column `k`), so each
-/// joint's rotation kind is dispatched once per step rather than once per entry, and the
-/// columns, which do not depend on each other, interleave and vectorise instead of each
-/// walking its own chain. The sweep is unrolled (`for_each_body_tip_to_base!`), so each body's
-/// column loops have a fixed length and columns not yet started cost nothing; which columns
-/// are worked on depends on the body only, never on `q`.
+/// together. The columns are dispatched on each joint's rotation kind once per step rather
+/// than once per entry, and, being independent of each other, interleave and vectorise
+/// (`force_columns`, which keeps them in `C`). The sweep is unrolled
+/// (`for_each_body_tip_to_base!`), so each body's column loops have a fixed length and
+/// columns not yet started cost nothing; which columns are worked on depends on the body
+/// only, never on `q`.
 // The last unrolled copy's update of `outer` has no reader (the lint sees every copy).
 #[allow(unused_assignments)]
-pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
+#[inline(always)]
+fn crba_sweep<T: Real, C: ForceColumns<T, N>, const N: usize>(
     model: &Model<T, N>,
-    ws: &mut Workspace<T, N>,
+    rotations: &[JointRotation<T>; N],
+    q: &SVector<T, N>,
 ) -> SMatrix<T, N, N> {
     // M by columns (nalgebra's storage order), filled as plain arrays: no bounds checks.
     let mut lower = [[T::zero(); N]; N];
-    // Force and moment (about the current body's origin) of every column, in its axes.
-    let mut f = [[T::zero(); N]; 3];
-    let mut n = [[T::zero(); N]; 3];
+    let mut columns = C::none_started();
     // The composite of the bodies beyond the current one, already in its frame.
     let mut outer = BodyInertia::zero();
     for_each_body_tip_to_base!(N, i => {
@@ -58,30 +69,26 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
             ),
             JointKind::Prismatic => (s * c.mass, c.first_moment.cross(s)),
         };
-        for a in 0..3 {
-            f[a][i] = fi[a];
-            n[a][i] = ni[a];
-        }
+        columns.start(i, &fi, &ni);
         // Sᵢ · (force column k) for every started column k ≥ i, into column i (M is
         // symmetric); rows above i stay zero there and are overwritten by the mirror below.
-        let p = match joint.kind {
-            JointKind::Revolute => &n,
-            JointKind::Prismatic => &f,
-        };
-        axis_kind.dot_columns(s, p, i, &mut lower[i]);
+        columns.project(i, joint.kind, axis_kind, s, &mut lower[i]);
         lower[i][i] += joint.drive.armature;
         if i > 0 {
-            let e = &ws.rotation[i];
-            let r = &ws.translation[i];
-            e.apply_columns(&joint.rotation, &joint.axis, &mut f, i..N);
-            e.apply_columns(&joint.rotation, &joint.axis, &mut n, i..N);
-            for k in i..N {
-                // n += r × f, as `cross` writes it.
-                n[0][k] += r.y * f[2][k] - r.z * f[1][k];
-                n[1][k] += r.z * f[0][k] - r.x * f[2][k];
-                n[2][k] += r.x * f[1][k] - r.y * f[0][k];
-            }
-            outer = c.transformed_by_joint(e, joint, r);
+            let e = &rotations[i];
+            let mut step = |r: &Vector3<T>| {
+                columns.move_to_parent(i, e, &joint.rotation, &joint.axis, r);
+                c.transformed_by_joint(e, joint, r)
+            };
+            // The same step either way; the first branch tells the compiler that the joint
+            // turns in a coordinate plane (a revolute joint, origin fixed: read from the model
+            // rather than a stored copy), so every dispatch on the rotation kind inside folds.
+            outer = if e.coordinate_plane().is_some() {
+                step(&joint.translation)
+            } else {
+                core::hint::cold_path();
+                step(&joint_origin(joint, q[i]))
+            };
         }
     });
     for j in 0..N {
@@ -90,4 +97,81 @@ pub(crate) fn mass_matrix_from_placements<T: Real, const N: usize>(
         }
     }
     SMatrix::from_array_storage(ArrayStorage(lower))
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    extern crate std;
+
+    use super::*;
+    use crate::force_columns::{ComponentColumns, PairedColumns};
+    use crate::{ChainSelection, RobotDescription};
+
+    /// A fixture robot's chain from `base` to `tip`, as the Pinocchio fixtures choose it.
+    fn fixture<const N: usize>(name: &str, base: &str, tip: &str) -> Model<f64, N> {
+        let path = std::format!(
+            "{}/tests/fixtures/urdf/{name}.urdf",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let selection = ChainSelection {
+            base: Some(base),
+            tip: Some(tip),
+        };
+        RobotDescription::from_urdf_file(path, &selection)
+            .unwrap()
+            .to_model()
+            .unwrap()
+    }
+
+    /// `M` with `f64`'s paired columns and with the component columns `f32` uses, at random
+    /// configurations; returns the largest difference relative to the largest entry.
+    fn paired_against_component<const N: usize>(model: &Model<f64, N>, exact: bool) -> f64 {
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut worst: f64 = 0.0;
+        for _ in 0..200 {
+            let q = SVector::<f64, N>::from_fn(|_, _| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64 * 12.0 - 6.0
+            });
+            let rotations = joint_rotations(model, &q);
+            let paired = crba_sweep::<f64, PairedColumns<N>, N>(model, &rotations, &q);
+            let component = crba_sweep::<f64, ComponentColumns<f64, N>, N>(model, &rotations, &q);
+            if exact {
+                for (a, b) in paired.iter().zip(component.iter()) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "{paired} vs {component}");
+                }
+            }
+            worst = worst.max((paired - component).amax() / component.amax());
+        }
+        worst
+    }
+
+    #[test]
+    fn paired_columns_equal_component_columns_bit_for_bit_on_coordinate_axis_joints() {
+        // Every joint of these turns about a coordinate axis on an un-rotated origin (the
+        // UR arms' rotated origins fold into angle offsets), where both stores run the same
+        // operations in the same order.
+        paired_against_component(&Model::<f64, 6>::default_robot(), true);
+        paired_against_component(&fixture::<6>("ur5", "world", "tool0"), true);
+        paired_against_component(&fixture::<6>("ur10", "world", "tool0"), true);
+    }
+
+    #[test]
+    fn paired_columns_match_component_columns_on_any_joint() {
+        // Prismatic joints, unaligned axes, rotated origins, and odd chain lengths (the last
+        // pair half used). The pairs apply those joints' rotations as matrices, the component
+        // store as a turn then a fixed rotation: each column entry differs by a few roundings
+        // per body (≤ 7 bodies), far below 1e-13 of M's largest entry.
+        assert!(
+            paired_against_component(&fixture::<7>("synthetic7", "base_link", "tool"), false)
+                < 1e-13
+        );
+        assert!(
+            paired_against_component(&fixture::<7>("panda", "panda_link0", "panda_hand"), false)
+                < 1e-13
+        );
+        assert!(paired_against_component(&fixture::<5>("so100", "base", "gripper"), false) < 1e-13);
+    }
 }

@@ -2,6 +2,8 @@
 
 use nalgebra::RealField;
 
+use crate::force_columns::{ComponentColumns, ForceColumns, PairedColumns};
+
 /// A real scalar the dynamics can run in. Implemented for `f32` and `f64`.
 pub trait Real: RealField + Copy + Default {
     /// Converts from `f64`, rounding to the nearest representable value.
@@ -27,9 +29,16 @@ pub trait Real: RealField + Copy + Default {
     /// (`f64::signum(0.0)` is 1.0, which would inject a torque at rest). NaN maps to 0.
     /// Branch-free, so a servo step's instruction count does not depend on the velocity's sign.
     fn sign_or_zero(self) -> Self;
+
+    /// Where the mass matrix's sweep keeps its force columns for this scalar (see
+    /// `force_columns`): pairs in vector registers for `f64`, arrays by component for `f32`.
+    #[doc(hidden)]
+    type ForceColumns<const N: usize>: ForceColumns<Self, N>;
 }
 
 impl Real for f64 {
+    type ForceColumns<const N: usize> = PairedColumns<N>;
+
     #[inline(always)]
     fn lit(x: f64) -> Self {
         x
@@ -57,6 +66,8 @@ impl Real for f64 {
 }
 
 impl Real for f32 {
+    type ForceColumns<const N: usize> = ComponentColumns<f32, N>;
+
     #[inline(always)]
     fn lit(x: f64) -> Self {
         x as f32

@@ -3,7 +3,7 @@
 //! 3-vectors and 3×3 rotations rather than 6×6 spatial matrices, which is where the speed of a
 //! serial-chain recursion comes from.
 
-use core::ops::Range;
+use core::ops::{Add, Mul, Range, Sub};
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -80,6 +80,17 @@ impl AxisKind {
             }
         }
     }
+}
+
+/// `(c a − s b, s a + c b)`: components `(a, b)` of a vector turned by `θ` in their plane
+/// (`c = cos θ`, `s = ± sin θ`). Every turn about a coordinate axis goes through here, on
+/// scalars or on pairs of lanes (`pair::F64x2`), so all of them round alike.
+#[inline(always)]
+pub(crate) fn turn_in_plane<V>(c: V, s: V, a: V, b: V) -> (V, V)
+where
+    V: Copy + Add<Output = V> + Sub<Output = V> + Mul<Output = V>,
+{
+    (c * a - s * b, s * a + c * b)
 }
 
 /// The rotation by angle `θ` (given as `sin θ`, `cos θ`) about the unit `axis`.
@@ -300,13 +311,36 @@ impl<T: Real> JointRotation<T> {
     fn turn(&self, axis: &Vector3<T>, v: &Vector3<T>, s: T) -> Vector3<T> {
         let c = self.cos;
         match self.turn {
-            Turn::X => Vector3::new(v.x, c * v.y - s * v.z, s * v.y + c * v.z),
-            Turn::Y => Vector3::new(c * v.x + s * v.z, v.y, c * v.z - s * v.x),
-            Turn::Z => Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z),
+            Turn::X => {
+                let (y, z) = turn_in_plane(c, s, v.y, v.z);
+                Vector3::new(v.x, y, z)
+            }
+            Turn::Y => {
+                let (z, x) = turn_in_plane(c, s, v.z, v.x);
+                Vector3::new(x, v.y, z)
+            }
+            Turn::Z => {
+                let (x, y) = turn_in_plane(c, s, v.x, v.y);
+                Vector3::new(x, y, v.z)
+            }
             // Rodrigues: v c + (a × v) s + a (a·v)(1 − c).
             Turn::General => v * c + cross(axis, v) * s + axis * (dot(axis, v) * (T::one() - c)),
             Turn::None => *v,
         }
+    }
+
+    /// For a turn about a coordinate axis on an un-rotated origin (`E = Rot(axis, θ)`), the
+    /// plane it turns in and `(cos θ, sin θ)`: `E v` is [`turn_in_plane`] of components
+    /// `(a, b)` = `(y, z)`, `(z, x)` or `(x, y)` for the x, y or z axis. `None` for any other.
+    #[inline(always)]
+    pub(crate) fn coordinate_plane(&self) -> Option<((usize, usize), T, T)> {
+        let plane = match (self.turn, self.fixed_is_identity) {
+            (Turn::X, true) => (1, 2),
+            (Turn::Y, true) => (2, 0),
+            (Turn::Z, true) => (0, 1),
+            _ => return None,
+        };
+        Some((plane, self.cos, self.sin))
     }
 
     /// `E v`: a child-frame vector in the parent frame; `joint` is the joint this rotation was
@@ -386,17 +420,17 @@ impl<T: Real> JointRotation<T> {
         match self.turn {
             Turn::X => {
                 for k in active {
-                    (y[k], z[k]) = (c * y[k] - s * z[k], s * y[k] + c * z[k]);
+                    (y[k], z[k]) = turn_in_plane(c, s, y[k], z[k]);
                 }
             }
             Turn::Y => {
                 for k in active {
-                    (x[k], z[k]) = (c * x[k] + s * z[k], c * z[k] - s * x[k]);
+                    (z[k], x[k]) = turn_in_plane(c, s, z[k], x[k]);
                 }
             }
             Turn::Z => {
                 for k in active {
-                    (x[k], y[k]) = (c * x[k] - s * y[k], s * x[k] + c * y[k]);
+                    (x[k], y[k]) = turn_in_plane(c, s, x[k], y[k]);
                 }
             }
             Turn::General => for_each_column(v, active, |u| self.turn(axis, u, s)),

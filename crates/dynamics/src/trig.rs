@@ -2,10 +2,14 @@
 //!
 //! Every recursion needs one `sin_cos` per revolute joint, and with the C library's routines
 //! that alone is about half of an RNEA call; they also branch on the argument's size, which
-//! would make a controller step's instruction count depend on its input. This is the classic
-//! fdlibm construction (a Cody–Waite reduction by π/2 carried to ~118 bits, then the fdlibm
-//! minimax kernels on [−π/4, π/4], error below 1 ulp), evaluated branch-free for every
-//! |x| < 2²⁰·π/2 (≈1.6e6 rad). Larger or non-finite arguments go to `libm`.
+//! would make a controller step's instruction count depend on its input. This is fdlibm's
+//! construction cut to what a joint angle needs: a one-round Cody–Waite reduction by π/2 (the
+//! reduced angle to half an ulp plus at most 1.4e-20 rad), then fdlibm's minimax kernels on
+//! [−π/4, π/4] without the reduction's tail; within one ulp of the C library over the
+//! joint range (tested), evaluated branch-free for every |x| < 2²⁰·π/2 (≈1.6e6 rad). Larger
+//! or non-finite arguments go to `libm`. The full fdlibm chain (a second reduction round and
+//! kernels that take its tail) is no more accurate on that test and, measured, made every
+//! algorithm 6–9 ns slower: each waits on these values before its first sweep can start.
 
 /// `(sin x, cos x)` in f64.
 #[inline(always)]
@@ -67,24 +71,20 @@ fn f64_in_reduction_range(x: f64) -> bool {
 #[inline(always)]
 fn sin_cos_f64_reduced(x: f64) -> (f64, f64) {
     const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
+    // π/2 = PIO2_1 + PIO2_1T + O(7e-27): a 33-bit head, so that k·PIO2_1 is exact for
+    // |k| < 2²⁰, and the rest (fdlibm's pio2_1, pio2_1t).
     const PIO2_1: f64 = 1.570_796_326_734_125_6;
-    const PIO2_2: f64 = 6.077_100_506_303_966e-11;
-    const PIO2_2T: f64 = 2.022_266_248_795_950_6e-21;
+    const PIO2_1T: f64 = 6.077_100_506_506_192e-11;
     // Adding 1.5·2⁵² rounds to the nearest integer in the current rounding mode and leaves
     // that integer, two's complement, in the low bits of the mantissa.
     const TO_INT: f64 = 1.5 / f64::EPSILON;
     let shifted = x * INV_PIO2 + TO_INT;
     let k = shifted - TO_INT;
-    // x − k·π/2 as the double-double y0 + y1 (two rounds of fdlibm's __rem_pio2 medium case;
-    // k·PIO2_1 and k·PIO2_2 are exact because those constants have 33 significant bits).
-    let r = x - k * PIO2_1;
-    let w = k * PIO2_2;
-    let t = r - w;
-    let w = k * PIO2_2T - ((r - t) - w);
-    let y0 = t - w;
-    let y1 = (t - y0) - w;
-    let s = kernel_sin(y0, y1);
-    let c = kernel_cos(y0, y1);
+    // x − k·π/2: the first difference is exact, the second rounds once (fdlibm's
+    // __rem_pio2 first round, without the tail it carries into the kernels).
+    let y = (x - k * PIO2_1) - k * PIO2_1T;
+    let s = kernel_sin(y);
+    let c = kernel_cos(y);
     in_quadrant(s, c, shifted.to_bits() as u32)
 }
 
@@ -104,9 +104,9 @@ fn in_quadrant<T: Copy + core::ops::Neg<Output = T>>(s: T, c: T, quadrant: u32) 
     (sin, cos)
 }
 
-/// fdlibm `__kernel_sin(x, y, 1)`: sin(x + y) for |x + y| ≤ π/4, y the tail of x.
+/// fdlibm `__kernel_sin(x, 0, 0)`: sin x for |x| ≤ π/4.
 #[inline(always)]
-fn kernel_sin(x: f64, y: f64) -> f64 {
+fn kernel_sin(x: f64) -> f64 {
     const S1: f64 = -1.666_666_666_666_663_2e-1;
     const S2: f64 = 8.333_333_333_322_49e-3;
     const S3: f64 = -1.984_126_982_985_795e-4;
@@ -116,13 +116,12 @@ fn kernel_sin(x: f64, y: f64) -> f64 {
     let z = x * x;
     let w = z * z;
     let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-    let v = z * x;
-    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+    x + z * x * (S1 + z * r)
 }
 
-/// fdlibm `__kernel_cos(x, y)`: cos(x + y) for |x + y| ≤ π/4.
+/// fdlibm `__kernel_cos(x, 0)`: cos x for |x| ≤ π/4.
 #[inline(always)]
-fn kernel_cos(x: f64, y: f64) -> f64 {
+fn kernel_cos(x: f64) -> f64 {
     const C1: f64 = 4.166_666_666_666_66e-2;
     const C2: f64 = -1.388_888_888_887_411e-3;
     const C3: f64 = 2.480_158_728_947_673e-5;
@@ -134,7 +133,8 @@ fn kernel_cos(x: f64, y: f64) -> f64 {
     let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
     let hz = 0.5 * z;
     let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
+    // 1 − z/2 rounded, plus what that rounding lost, plus the polynomial's tail.
+    w + (((1.0 - w) - hz) + z * r)
 }
 
 /// `(sin x, cos x)` in f32, all in single precision (a Cortex-M4F has no double FPU): a
