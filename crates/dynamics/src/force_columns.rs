@@ -5,22 +5,27 @@
 //!
 //! Two stores of the same columns, chosen by the scalar ([`crate::Real::ForceColumns`]):
 //! - [`ComponentColumns`] keeps them as arrays by component and lets the compiler vectorise
-//!   (`f32`, the firmware's scalar);
-//! - [`PairedColumns`] keeps two columns per vector register ([`F64x2`]) and only ever moves a
-//!   pair whole (`f64`); with the joint rotations kept in registers too, that took a fifth
-//!   off the mass matrix's time on the host (see `pair`).
+//!   (`f32`, the firmware's scalar, and `f64` without SSE2);
+//! - `PairedColumns` (x86_64 with SSE2 only) keeps two `f64` columns per vector register
+//!   (`F64x2`) and only ever moves a pair whole; with the joint rotations kept in registers
+//!   too, that took a fifth off the mass matrix's time on the host (see `pair`). Elsewhere it
+//!   is not measured, so not used.
 //!
 //! For joints that turn about a coordinate axis on an un-rotated origin (every joint of the
 //! KR210 and the UR arms) both round every entry identically, so `M` is the same bit for bit
 //! whichever store holds the columns (tested in `mass_matrix`); for any other joint the pairs
-//! apply the joint's rotation as a matrix, which sums the same products in another order.
+//! apply the joint's rotation as one matrix, equal to the component store's turn and fixed
+//! rotation but rounded otherwise (within 1e-13 of M's largest entry, tested).
 
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
 use crate::model::JointKind;
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 use crate::pair::F64x2;
-use crate::spatial::{AxisKind, JointRotation, turn_in_plane};
+use crate::spatial::{AxisKind, JointRotation};
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+use crate::spatial::{CoordinatePlane, turn_in_plane};
 
 /// The columns of one sweep over a chain of `N` joints. Column `k` is started at body `k`,
 /// then moved inward with the sweep; at body `i` the started columns are `i..N`.
@@ -134,13 +139,16 @@ impl<T: Real, const N: usize> ForceColumns<T, N> for ComponentColumns<T, N> {
 }
 
 /// The columns two to a register: pair `p` holds columns `2p` (low lane) and `2p + 1` (high
-/// lane), `f[a][p]` component `a` of their forces; pairs past `(N + 1) / 2` are unused. A
-/// lane whose column has not started holds zero, so a pair is always worked on whole.
+/// lane), `f[a][p]` component `a` of their forces; pairs past `(N + 1) / 2` are unused (an
+/// array's length cannot be computed from `N` on stable Rust). A lane whose column has not
+/// started holds zero, so a pair is always worked on whole.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 pub struct PairedColumns<const N: usize> {
     f: [[F64x2; N]; 3],
     n: [[F64x2; N]; 3],
 }
 
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 impl<const N: usize> PairedColumns<N> {
     const PAIRS: usize = N.div_ceil(2);
 
@@ -169,6 +177,7 @@ impl<const N: usize> PairedColumns<N> {
     }
 }
 
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 impl<const N: usize> ForceColumns<f64, N> for PairedColumns<N> {
     #[inline(always)]
     fn none_started() -> Self {
@@ -250,12 +259,12 @@ impl<const N: usize> ForceColumns<f64, N> for PairedColumns<N> {
         let rr = [F64x2::splat(r.x), F64x2::splat(r.y), F64x2::splat(r.z)];
         match e.coordinate_plane() {
             // The plane as constants, so that each pair's components stay in registers.
-            Some(((1, 2), c, s)) => self.turn_and_shift::<1, 2>(i, c, s, rr),
-            Some(((2, 0), c, s)) => self.turn_and_shift::<2, 0>(i, c, s, rr),
-            Some(((0, 1), c, s)) => self.turn_and_shift::<0, 1>(i, c, s, rr),
+            Some((CoordinatePlane::Yz, c, s)) => self.turn_and_shift::<1, 2>(i, c, s, rr),
+            Some((CoordinatePlane::Zx, c, s)) => self.turn_and_shift::<2, 0>(i, c, s, rr),
+            Some((CoordinatePlane::Xy, c, s)) => self.turn_and_shift::<0, 1>(i, c, s, rr),
             // Any other rotation (a general axis, a rotated origin, a prismatic joint) as its
-            // matrix: the same products, rounded in another order than `apply_columns`.
-            _ => {
+            // matrix: equal to `apply_columns`'s turn then fixed rotation, rounded otherwise.
+            None => {
                 core::hint::cold_path();
                 let e = e.matrix(fixed, axis);
                 let m: [[F64x2; 3]; 3] =

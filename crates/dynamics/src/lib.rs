@@ -25,6 +25,7 @@ mod inverse_dynamics;
 mod kinematics;
 mod mass_matrix;
 mod model;
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 mod pair;
 mod parameters;
 mod regressor;

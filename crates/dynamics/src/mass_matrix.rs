@@ -99,7 +99,7 @@ fn crba_sweep<T: Real, C: ForceColumns<T, N>, const N: usize>(
     SMatrix::from_array_storage(ArrayStorage(lower))
 }
 
-#[cfg(all(test, feature = "std"))]
+#[cfg(all(test, feature = "std", target_arch = "x86_64", target_feature = "sse2"))]
 mod tests {
     extern crate std;
 

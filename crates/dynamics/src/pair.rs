@@ -6,14 +6,13 @@
 //! back by 16-byte loads, which a processor cannot forward from its store buffer and so waits
 //! for: the likely cost). A value of this type is only ever moved whole. With the joint
 //! rotations kept a local value too (`kinematics::joint_rotations`) this took the KR210's
-//! mass matrix from 146 to 117 ns on the development machine; either change alone gained
-//! under 5 %.
+//! mass matrix from 146 to 117 ns on the development machine (the one-round angle reduction
+//! already in); either change alone gained under 5 %.
 //!
-//! On x86_64 this is an SSE2 register (part of the x86_64 baseline, so always present); on
-//! other targets a plain pair with the same arithmetic, lane by lane. Both round every lane
+//! An SSE2 register: compiled only where the target has SSE2 (every ordinary x86_64 target;
+//! not, say, `x86_64-unknown-none`, where `f64` keeps the component store). Every lane rounds
 //! exactly as the scalar expression would.
 
-#[cfg(target_arch = "x86_64")]
 use core::arch::x86_64::{
     __m128d, _mm_add_pd, _mm_cvtsd_f64, _mm_move_sd, _mm_mul_pd, _mm_set_pd, _mm_set_sd,
     _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd, _mm_sub_pd, _mm_unpackhi_pd,
@@ -22,16 +21,12 @@ use core::ops::{Add, Mul, Sub};
 
 /// `[low, high]`, two `f64` computed together.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct F64x2(
-    #[cfg(target_arch = "x86_64")] __m128d,
-    #[cfg(not(target_arch = "x86_64"))] [f64; 2],
-);
+pub(crate) struct F64x2(__m128d);
 
-// SAFETY (every `unsafe` block below): the intrinsics need only SSE2, which every x86_64
-// processor has (it is in the target's baseline feature set); the one that touches memory,
+// SAFETY (every `unsafe` block below): the intrinsics need only SSE2, which the target has
+// (this module is compiled only with `target_feature = "sse2"`); the one that touches memory,
 // `_mm_storeu_pd`, is given a pointer to a `[f64; 2]` borrowed mutably for the call, which is
 // 16 valid bytes (unaligned access is allowed).
-#[cfg(target_arch = "x86_64")]
 impl F64x2 {
     #[inline(always)]
     pub(crate) fn zero() -> Self {
@@ -72,7 +67,6 @@ impl F64x2 {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
 impl Add for F64x2 {
     type Output = Self;
     #[inline(always)]
@@ -81,7 +75,6 @@ impl Add for F64x2 {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
 impl Sub for F64x2 {
     type Output = Self;
     #[inline(always)]
@@ -90,80 +83,11 @@ impl Sub for F64x2 {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
 impl Mul for F64x2 {
     type Output = Self;
     #[inline(always)]
     fn mul(self, other: Self) -> Self {
         Self(unsafe { _mm_mul_pd(self.0, other.0) })
-    }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-impl F64x2 {
-    #[inline(always)]
-    pub(crate) fn zero() -> Self {
-        Self([0.0; 2])
-    }
-
-    /// Both lanes `x`.
-    #[inline(always)]
-    pub(crate) fn splat(x: f64) -> Self {
-        Self([x; 2])
-    }
-
-    #[inline(always)]
-    pub(crate) fn new(low: f64, high: f64) -> Self {
-        Self([low, high])
-    }
-
-    /// `[low, self.high()]`.
-    #[inline(always)]
-    pub(crate) fn with_low(self, low: f64) -> Self {
-        Self([low, self.0[1]])
-    }
-
-    #[inline(always)]
-    pub(crate) fn low(self) -> f64 {
-        self.0[0]
-    }
-
-    #[inline(always)]
-    pub(crate) fn high(self) -> f64 {
-        self.0[1]
-    }
-
-    /// Both lanes to `to`.
-    #[inline(always)]
-    pub(crate) fn store(self, to: &mut [f64; 2]) {
-        *to = self.0;
-    }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-impl Add for F64x2 {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, other: Self) -> Self {
-        Self([self.0[0] + other.0[0], self.0[1] + other.0[1]])
-    }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-impl Sub for F64x2 {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(self, other: Self) -> Self {
-        Self([self.0[0] - other.0[0], self.0[1] - other.0[1]])
-    }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-impl Mul for F64x2 {
-    type Output = Self;
-    #[inline(always)]
-    fn mul(self, other: Self) -> Self {
-        Self([self.0[0] * other.0[0], self.0[1] * other.0[1]])
     }
 }
 

@@ -2,9 +2,12 @@
 
 use nalgebra::RealField;
 
-use crate::force_columns::{ComponentColumns, ForceColumns, PairedColumns};
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+use crate::force_columns::PairedColumns;
+use crate::force_columns::{ComponentColumns, ForceColumns};
 
-/// A real scalar the dynamics can run in. Implemented for `f32` and `f64`.
+/// A real scalar the dynamics can run in. Implemented for `f32` and `f64`, and sealed (a crate
+/// outside cannot implement it; any crate can use it as a bound).
 pub trait Real: RealField + Copy + Default {
     /// Converts from `f64`, rounding to the nearest representable value.
     fn lit(x: f64) -> Self;
@@ -31,13 +34,18 @@ pub trait Real: RealField + Copy + Default {
     fn sign_or_zero(self) -> Self;
 
     /// Where the mass matrix's sweep keeps its force columns for this scalar (see
-    /// `force_columns`): pairs in vector registers for `f64`, arrays by component for `f32`.
+    /// `force_columns`): pairs in SSE2 registers for `f64` on x86_64, arrays by component
+    /// otherwise. The store's trait is crate-private, which seals `Real`: only `f32` and
+    /// `f64` implement it.
     #[doc(hidden)]
     type ForceColumns<const N: usize>: ForceColumns<Self, N>;
 }
 
 impl Real for f64 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
     type ForceColumns<const N: usize> = PairedColumns<N>;
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    type ForceColumns<const N: usize> = ComponentColumns<f64, N>;
 
     #[inline(always)]
     fn lit(x: f64) -> Self {

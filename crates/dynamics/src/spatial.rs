@@ -93,6 +93,15 @@ where
     (c * a - s * b, s * a + c * b)
 }
 
+/// The plane a turn about a coordinate axis moves, as the components `(a, b)` that
+/// [`turn_in_plane`] takes: `(y, z)` about x, `(z, x)` about y, `(x, y)` about z.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum CoordinatePlane {
+    Yz,
+    Zx,
+    Xy,
+}
+
 /// The rotation by angle `θ` (given as `sin θ`, `cos θ`) about the unit `axis`.
 #[inline(always)]
 pub fn axis_rotation<T: Real>(kind: AxisKind, axis: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
@@ -329,15 +338,15 @@ impl<T: Real> JointRotation<T> {
         }
     }
 
-    /// For a turn about a coordinate axis on an un-rotated origin (`E = Rot(axis, θ)`), the
-    /// plane it turns in and `(cos θ, sin θ)`: `E v` is [`turn_in_plane`] of components
-    /// `(a, b)` = `(y, z)`, `(z, x)` or `(x, y)` for the x, y or z axis. `None` for any other.
+    /// For a turn about a coordinate axis on an un-rotated origin (`E = Rot(axis, θ)`, only a
+    /// revolute joint's), the plane it turns in and `(cos θ, sin θ)`: `E v` is
+    /// [`turn_in_plane`] of the plane's two components. `None` for any other rotation.
     #[inline(always)]
-    pub(crate) fn coordinate_plane(&self) -> Option<((usize, usize), T, T)> {
+    pub(crate) fn coordinate_plane(&self) -> Option<(CoordinatePlane, T, T)> {
         let plane = match (self.turn, self.fixed_is_identity) {
-            (Turn::X, true) => (1, 2),
-            (Turn::Y, true) => (2, 0),
-            (Turn::Z, true) => (0, 1),
+            (Turn::X, true) => CoordinatePlane::Yz,
+            (Turn::Y, true) => CoordinatePlane::Zx,
+            (Turn::Z, true) => CoordinatePlane::Xy,
             _ => return None,
         };
         Some((plane, self.cos, self.sin))

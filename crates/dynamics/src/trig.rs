@@ -3,13 +3,16 @@
 //! Every recursion needs one `sin_cos` per revolute joint, and with the C library's routines
 //! that alone is about half of an RNEA call; they also branch on the argument's size, which
 //! would make a controller step's instruction count depend on its input. This is fdlibm's
-//! construction cut to what a joint angle needs: a one-round Cody–Waite reduction by π/2 (the
-//! reduced angle to half an ulp plus at most 1.4e-20 rad), then fdlibm's minimax kernels on
-//! [−π/4, π/4] without the reduction's tail; within one ulp of the C library over the
-//! joint range (tested), evaluated branch-free for every |x| < 2²⁰·π/2 (≈1.6e6 rad). Larger
-//! or non-finite arguments go to `libm`. The full fdlibm chain (a second reduction round and
-//! kernels that take its tail) is no more accurate on that test and, measured, made every
-//! algorithm 6–9 ns slower: each waits on these values before its first sweep can start.
+//! construction cut to what a joint angle needs: a one-round Cody–Waite reduction by π/2,
+//! then fdlibm's minimax kernels on [−π/4, π/4] without the reduction's tail, evaluated
+//! branch-free for every |x| < 2²⁰·π/2 (≈1.6e6 rad); larger or non-finite arguments go to
+//! `libm`. The reduced angle is within half an ulp plus 1.1e-20 rad of x − kπ/2, so a result
+//! is within about 1.4 ulp of the correctly rounded value (fdlibm's full chain: below 1 ulp)
+//! and within 1.1e-20 plus an ulp of it in absolute terms: near a zero of sin or cos the tiny
+//! value there has a larger relative error (1e-7 at |cos x| = 6e-19), which nothing that
+//! uses a joint rotation, whose entries are of order one, can see. The full chain (a second
+//! reduction round and kernels that take its tail) measured 6–9 ns slower in every
+//! algorithm: each waits on these values before its first sweep can start.
 
 /// `(sin x, cos x)` in f64.
 #[inline(always)]
@@ -71,8 +74,8 @@ fn f64_in_reduction_range(x: f64) -> bool {
 #[inline(always)]
 fn sin_cos_f64_reduced(x: f64) -> (f64, f64) {
     const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
-    // π/2 = PIO2_1 + PIO2_1T + O(7e-27): a 33-bit head, so that k·PIO2_1 is exact for
-    // |k| < 2²⁰, and the rest (fdlibm's pio2_1, pio2_1t).
+    // π/2 = PIO2_1 + PIO2_1T + O(7e-27): a 31-bit head (22 trailing zero bits), so that
+    // k·PIO2_1 is exact for |k| < 2²⁰, and the rest (fdlibm's pio2_1, pio2_1t).
     const PIO2_1: f64 = 1.570_796_326_734_125_6;
     const PIO2_1T: f64 = 6.077_100_506_506_192e-11;
     // Adding 1.5·2⁵² rounds to the nearest integer in the current rounding mode and leaves
@@ -204,6 +207,30 @@ mod tests {
             check(x);
         }
         assert!(worst <= 2.0, "worst error {worst} ulp");
+    }
+
+    #[test]
+    fn f64_absolute_error_near_zeros_of_sin_and_cos() {
+        // Next to a multiple of π/2 the value is tiny and its relative error is not bounded
+        // (module doc); the absolute error is: within 1.1e-20 (the one-round reduction) plus
+        // an ulp of the value, also for the largest quotients of the reduction range. The C
+        // library's values are within an ulp of the true ones, hence 1.1e-20 plus two ulp.
+        let mut k = 1.0_f64;
+        while k < 1.0e6 {
+            for d in [-1e-9, -1e-15, 0.0, 1e-15, 1e-9] {
+                let x = k * core::f64::consts::FRAC_PI_2 + d;
+                let (s, c) = sin_cos_f64(x);
+                for (ours, theirs) in [(s, x.sin()), (c, x.cos())] {
+                    let ulp = f64::from_bits(theirs.abs().to_bits() + 1) - theirs.abs();
+                    let bound = 1.1e-20 + 2.0 * ulp;
+                    assert!(
+                        (ours - theirs).abs() <= bound,
+                        "x = {x}: {ours} vs {theirs}"
+                    );
+                }
+            }
+            k = (k * 1.37).ceil();
+        }
     }
 
     #[test]
