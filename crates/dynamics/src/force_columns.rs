@@ -76,6 +76,16 @@ where
     ]
 }
 
+/// What a joint's unit motion is projected on: the moments for a revolute joint, the forces
+/// for a prismatic one (`Sᵢ · (f, n)` has no other part for a pure rotation or translation).
+#[inline(always)]
+fn projected<'a, C>(kind: JointKind, f: &'a C, n: &'a C) -> &'a C {
+    match kind {
+        JointKind::Revolute => n,
+        JointKind::Prismatic => f,
+    }
+}
+
 /// The columns as arrays by component: `f[a][k]` is component `a` of column `k`'s force.
 pub struct ComponentColumns<T: Real, const N: usize> {
     f: [[T; N]; 3],
@@ -108,11 +118,7 @@ impl<T: Real, const N: usize> ForceColumns<T, N> for ComponentColumns<T, N> {
         axis: &Vector3<T>,
         out: &mut [T; N],
     ) {
-        let against = match kind {
-            JointKind::Revolute => &self.n,
-            JointKind::Prismatic => &self.f,
-        };
-        axis_kind.dot_columns(axis, against, i, out);
+        axis_kind.dot_columns(axis, projected(kind, &self.f, &self.n), i, out);
     }
 
     #[inline(always)]
@@ -214,10 +220,7 @@ impl<const N: usize> ForceColumns<f64, N> for PairedColumns<N> {
         axis: &Vector3<f64>,
         out: &mut [f64; N],
     ) {
-        let against = match kind {
-            JointKind::Revolute => &self.n,
-            JointKind::Prismatic => &self.f,
-        };
+        let against = projected(kind, &self.f, &self.n);
         let (sx, sy, sz) = (
             F64x2::splat(axis.x),
             F64x2::splat(axis.y),
