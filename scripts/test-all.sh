@@ -5,7 +5,8 @@
 # Usage: scripts/test-all.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
-step() { printf '\n==> %s\n' "$*"; }
+# Each step says when it starts (seconds since the script began), so a slow CI run shows where.
+step() { printf '\n==> %s  [%ds]\n' "$*" "$SECONDS"; }
 
 step "system packages"
 need=()
