@@ -4,25 +4,35 @@
 # (so both are timed by the same code; it needs the revision's benches/robots.rs and API), then
 # runs the two probes interleaved, RUNS times each (default 8), alternating which goes first,
 # and keeps each one's best: on a shared machine the best of interleaved runs is what moves
-# least with the load. Prints the times and revision A's time over revision B's.
+# least with the load. Prints the times and revision A's time over revision B's. Only the
+# probe comes from this tree: library changes must be committed to be measured.
 # Usage: benches/ab.sh REV_A REV_B [ROBOT] [ALGORITHM...]
 #   ROBOT: kr210 (default), ur5 or ur10; ALGORITHM: rnea gravity mass_matrix coriolis
 #   forward_dynamics regressor (default: all six). Environment: RUNS, CARGO_TARGET_DIR.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-[ $# -ge 2 ] || { sed -n '2,10s/^# \{0,1\}//p' "$0"; exit 2; }
+self=$(realpath "$0")
+cd "$(dirname "$self")/.."
+[ $# -ge 2 ] || { sed -n '2,11s/^# \{0,1\}//p' "$self"; exit 2; }
 rev_a=$(git rev-parse --verify --quiet "$1^{commit}") || { echo "not a revision: $1"; exit 2; }
 rev_b=$(git rev-parse --verify --quiet "$2^{commit}") || { echo "not a revision: $2"; exit 2; }
 robot=${3:-kr210}
 shift $(($# < 3 ? $# : 3))
-algorithms=("$@"); [ ${#algorithms[@]} -gt 0 ] || algorithms=(rnea gravity mass_matrix coriolis forward_dynamics regressor)
+all_algorithms=(rnea gravity mass_matrix coriolis forward_dynamics regressor)
+algorithms=("$@"); [ ${#algorithms[@]} -gt 0 ] || algorithms=("${all_algorithms[@]}")
 runs=${RUNS:-8}
+# Checked before the builds, which take minutes.
+case "$robot" in kr210 | ur5 | ur10) ;; *) echo "ROBOT must be kr210, ur5 or ur10, not $robot"; exit 2 ;; esac
+for algorithm in "${algorithms[@]}"; do
+  [[ " ${all_algorithms[*]} " == *" $algorithm "* ]] || { echo "unknown algorithm $algorithm (one of ${all_algorithms[*]})"; exit 2; }
+done
+[[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "RUNS must be a whole number of at least 1, not $runs"; exit 2; }
 # One target directory for both revisions: the dependencies build once.
 target=$(realpath -m "${CARGO_TARGET_DIR:-target}/ab")
 work=$(mktemp -d)
 cleanup() {
   for side in a b; do git worktree remove --force "$work/$side" 2>/dev/null || true; done
   rm -rf "$work"
+  git worktree prune
 }
 trap cleanup EXIT
 
@@ -48,6 +58,7 @@ for ((run = 1; run <= runs; run++)); do
   done
 done
 
+# The rounds and calls per round are the probe's constants (examples/instruction_probe.rs).
 echo "$robot, f64, best of $runs interleaved runs (each the best of 15 rounds of 200 000 calls over 64 states)"
 printf '%-17s %14s %14s %8s\n' algorithm "A ${rev_a:0:9} ns" "B ${rev_b:0:9} ns" "A/B"
 for algorithm in "${algorithms[@]}"; do

@@ -51,9 +51,10 @@ fn measured_calls<T: Real>(algorithm: &str, model: &Model<T, 6>, states: &[[SVec
     }
 }
 
-/// Calls per timed round: long enough that the clock's resolution and the call of
-/// `measured_calls` vanish (a mass matrix is ~100 ns), short enough that few rounds are hit by
-/// the machine's other work.
+/// Calls per timed round: long enough that the clock's resolution vanishes (a mass matrix is
+/// ~100 ns), short enough that few rounds are hit by the machine's other work. Each pass over
+/// the states also enters `measured_calls`, which makes a fresh workspace (zeroing a few
+/// hundred bytes, once per `CALLS` calls): a small cost that both sides of an A/B pay.
 const CALLS_PER_ROUND: usize = 200_000;
 const ROUNDS: usize = 15;
 

@@ -5,9 +5,11 @@
 //! moves them between memory and registers in pieces of different widths (8-byte stores read
 //! back by 16-byte loads, which a processor cannot forward from its store buffer and so waits
 //! for: the likely cost). A value of this type is only ever moved whole. With the joint
-//! rotations kept a local value too (`kinematics::joint_rotations`) this is most of what took
-//! the KR210's mass matrix from 156 to 122 ns on the development machine (`benches/ab.sh
-//! e7185c1 0b02688 kr210 mass_matrix`, BENCHMARKS.md); either change alone gained under 5 %.
+//! rotations kept a local value too (`kinematics::joint_rotations`) this is the largest part
+//! of what took the KR210's mass matrix from 156 to 122 ns on the development machine
+//! (`benches/ab.sh e7185c1 0b02688 kr210 mass_matrix`, which also spans the one-round angle
+//! reduction and the composite's symmetric sum; BENCHMARKS.md ranks the steps). Either change
+//! alone gained under 5 %.
 //!
 //! An SSE2 register: compiled only where the target has SSE2 (every ordinary x86_64 target;
 //! not, say, `x86_64-unknown-none`, where `f64` keeps the component store). Every lane rounds
