@@ -86,27 +86,53 @@ fn projected<'a, C>(kind: JointKind, f: &'a C, n: &'a C) -> &'a C {
     }
 }
 
-/// The columns as arrays by component: `f[a][k]` is component `a` of column `k`'s force.
-pub struct ComponentColumns<T: Real, const N: usize> {
-    f: [[T; N]; 3],
-    n: [[T; N]; 3],
+/// Both stores' layout: the columns' forces and moments by component, in slots of type `L`
+/// (one column, or a pair of them): `f[a][j]` is component `a` of slot `j`'s force.
+pub struct ColumnSlots<L, const N: usize> {
+    f: [[L; N]; 3],
+    n: [[L; N]; 3],
 }
+
+impl<L: Copy, const N: usize> ColumnSlots<L, N> {
+    /// Every slot `zero`.
+    #[inline(always)]
+    fn filled(zero: L) -> Self {
+        Self {
+            f: [[zero; N]; 3],
+            n: [[zero; N]; 3],
+        }
+    }
+
+    /// Slot `j`'s force and moment.
+    #[inline(always)]
+    fn get(&self, j: usize) -> ([L; 3], [L; 3]) {
+        (
+            [self.f[0][j], self.f[1][j], self.f[2][j]],
+            [self.n[0][j], self.n[1][j], self.n[2][j]],
+        )
+    }
+
+    #[inline(always)]
+    fn set(&mut self, j: usize, f: [L; 3], n: [L; 3]) {
+        for a in 0..3 {
+            self.f[a][j] = f[a];
+            self.n[a][j] = n[a];
+        }
+    }
+}
+
+/// The columns as arrays by component: `f[a][k]` is component `a` of column `k`'s force.
+pub type ComponentColumns<T, const N: usize> = ColumnSlots<T, N>;
 
 impl<T: Real, const N: usize> ForceColumns<T, N> for ComponentColumns<T, N> {
     #[inline(always)]
     fn none_started() -> Self {
-        Self {
-            f: [[T::zero(); N]; 3],
-            n: [[T::zero(); N]; 3],
-        }
+        Self::filled(T::zero())
     }
 
     #[inline(always)]
     fn start(&mut self, i: usize, f: &Vector3<T>, n: &Vector3<T>) {
-        for a in 0..3 {
-            self.f[a][i] = f[a];
-            self.n[a][i] = n[a];
-        }
+        self.set(i, [f.x, f.y, f.z], [n.x, n.y, n.z]);
     }
 
     #[inline(always)]
@@ -132,14 +158,12 @@ impl<T: Real, const N: usize> ForceColumns<T, N> for ComponentColumns<T, N> {
     ) {
         e.apply_columns(fixed, axis, &mut self.f, i..N);
         e.apply_columns(fixed, axis, &mut self.n, i..N);
-        let (f, n) = (&self.f, &mut self.n);
         for k in i..N {
-            let moved = moment_moved(
-                [n[0][k], n[1][k], n[2][k]],
-                [r.x, r.y, r.z],
-                [f[0][k], f[1][k], f[2][k]],
-            );
-            (n[0][k], n[1][k], n[2][k]) = (moved[0], moved[1], moved[2]);
+            let (f, n) = self.get(k);
+            let moved = moment_moved(n, [r.x, r.y, r.z], f);
+            for a in 0..3 {
+                self.n[a][k] = moved[a];
+            }
         }
     }
 }
@@ -149,10 +173,7 @@ impl<T: Real, const N: usize> ForceColumns<T, N> for ComponentColumns<T, N> {
 /// array's length cannot be computed from `N` on stable Rust). A lane whose column has not
 /// started holds zero, so a pair is always worked on whole.
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-pub struct PairedColumns<const N: usize> {
-    f: [[F64x2; N]; 3],
-    n: [[F64x2; N]; 3],
-}
+pub type PairedColumns<const N: usize> = ColumnSlots<F64x2, N>;
 
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 impl<const N: usize> PairedColumns<N> {
@@ -170,15 +191,10 @@ impl<const N: usize> PairedColumns<N> {
     ) {
         let (c, s) = (F64x2::splat(c), F64x2::splat(s));
         for p in i / 2..Self::PAIRS {
-            let mut f = [self.f[0][p], self.f[1][p], self.f[2][p]];
-            let mut n = [self.n[0][p], self.n[1][p], self.n[2][p]];
+            let (mut f, mut n) = self.get(p);
             (f[A], f[B]) = turn_in_plane(c, s, f[A], f[B]);
             (n[A], n[B]) = turn_in_plane(c, s, n[A], n[B]);
-            let n = moment_moved(n, r, f);
-            for k in 0..3 {
-                self.f[k][p] = f[k];
-                self.n[k][p] = n[k];
-            }
+            self.set(p, f, moment_moved(n, r, f));
         }
     }
 }
@@ -187,10 +203,7 @@ impl<const N: usize> PairedColumns<N> {
 impl<const N: usize> ForceColumns<f64, N> for PairedColumns<N> {
     #[inline(always)]
     fn none_started() -> Self {
-        Self {
-            f: [[F64x2::zero(); N]; 3],
-            n: [[F64x2::zero(); N]; 3],
-        }
+        Self::filled(F64x2::zero())
     }
 
     #[inline(always)]
@@ -276,13 +289,9 @@ impl<const N: usize> ForceColumns<f64, N> for PairedColumns<N> {
                     let rotated = |v: [F64x2; 3]| {
                         [0, 1, 2].map(|a| m[a][0] * v[0] + m[a][1] * v[1] + m[a][2] * v[2])
                     };
-                    let f = rotated([self.f[0][p], self.f[1][p], self.f[2][p]]);
-                    let n = rotated([self.n[0][p], self.n[1][p], self.n[2][p]]);
-                    let n = moment_moved(n, rr, f);
-                    for k in 0..3 {
-                        self.f[k][p] = f[k];
-                        self.n[k][p] = n[k];
-                    }
+                    let (f, n) = self.get(p);
+                    let f = rotated(f);
+                    self.set(p, f, moment_moved(rotated(n), rr, f));
                 }
             }
         }

@@ -21,9 +21,10 @@ use core::arch::x86_64::{
 };
 use core::ops::{Add, Mul, Sub};
 
-/// `[low, high]`, two `f64` computed together.
+/// `[low, high]`, two `f64` computed together. `pub` only because `Real`'s column store names
+/// it; the module is private, so nothing outside the crate can reach it.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct F64x2(__m128d);
+pub struct F64x2(__m128d);
 
 // SAFETY (every `unsafe` block below): the intrinsics need only SSE2, which the target has
 // (this module is compiled only with `target_feature = "sse2"`); the one that touches memory,
