@@ -8,7 +8,8 @@
 #   4. the firmware run in QEMU (mps2-an386, Cortex-M4F): its f32 VS torques against the host's;
 #   5. figures: instructions per step, flash and RAM by origin, and the goals.
 # It installs what it needs (Debian packages, the rustup target, cbindgen); a part whose
-# install is refused says so in one line and is skipped, and the rest still runs.
+# install is refused says so in one line and is skipped, and the rest still runs; in CI
+# (CI=true) a skipped part fails the check, so a green CI always means every part ran.
 # Usage: scripts/firmware-check.sh        Writes its files under $CARGO_TARGET_DIR/firmware-check.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,6 +17,12 @@ export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
 out="$CARGO_TARGET_DIR/firmware-check"
 mkdir -p "$out"
 step() { printf '\n==> %s\n' "$*"; }
+skipped_in_ci() {
+  if [ "${CI:-}" = "true" ]; then
+    echo "CI=true: a firmware part that cannot run is a failure here, not a skip" >&2
+    exit 1
+  fi
+}
 target=thumbv7em-none-eabihf
 cbindgen_version=0.29.4
 
@@ -34,6 +41,7 @@ elif cargo install --quiet --locked --root "$out/cbindgen" cbindgen --version "$
 fi
 if [ -z "$cbindgen" ]; then
   echo "SKIPPED header staleness check: cbindgen $cbindgen_version could not be installed (see $out/cbindgen-install.log)"
+  skipped_in_ci
 else
   (cd crates/ffi && "$cbindgen" --quiet --config cbindgen.toml --output "$out/zerog.h")
   if ! diff -u crates/ffi/include/zerog.h "$out/zerog.h" > "$out/header.diff"; then
@@ -62,6 +70,7 @@ command -v qemu-system-arm >/dev/null || missing+=(qemu-system-arm)
 rustup target list --installed 2>/dev/null | grep -x "$target" >/dev/null || missing+=("rustup target $target")
 if [ ${#missing[@]} -gt 0 ]; then
   echo "SKIPPED Cortex-M build, QEMU run and figures: could not install ${missing[*]} (see $out/apt.log, $out/rustup.log)"
+  skipped_in_ci
   exit 0
 fi
 echo "toolchain: $(arm-none-eabi-gcc --version | head -1); $(qemu-system-arm --version | head -1)"

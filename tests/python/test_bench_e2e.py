@@ -4,6 +4,7 @@ package, not zerog's reader), the same seed gives the same numbers, the paper's 
 reported either way, and bad input is refused in one line before any long work."""
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -220,6 +221,25 @@ def write_bytes(path, data):
     return path
 
 
+def fifo(path):
+    os.mkfifo(path)
+    return path
+
+
+def sparse(path, size):
+    """A file of ``size`` bytes that takes no disk (a hole)."""
+    with open(path, "wb") as f:
+        f.truncate(size)
+    return path
+
+
+def user_folder(path):
+    """A folder of a user's own files, as a --out that must not be touched."""
+    (path / "records").mkdir(parents=True)
+    (path / "records" / "flight.mcap").write_bytes(b"the user's")
+    return path
+
+
 def _massless_tip():
     """The default robot with link_6's <inertial> removed: zerog loads it (a massless body is
     a valid URDF), MuJoCo refuses a moving body without mass."""
@@ -250,10 +270,30 @@ MASSLESS_TIP = _massless_tip()
         (lambda tmp: ["--controllers", "pid"], "controller 'pid'"),
         (lambda tmp: ["--controllers", "pd+,pd"], "each at most once"),
         (lambda tmp: ["--seed", "-1"], "seed: expected an integer in [0, 2^63)"),
-        (lambda tmp: ["--excitation-fundamental", "50"], "excitation fundamental: expected a frequency in (0, 2]"),
+        (lambda tmp: ["--excitation-fundamental", "50"], "excitation fundamental: expected a number in [0.00174533, 2] rad/s"),
+        (lambda tmp: ["--excitation-fundamental", "1e-300"], "excitation fundamental: expected a number in [0.00174533, 2] rad/s"),
+        (lambda tmp: ["--mode", "moon"], "argument --mode: invalid choice: 'moon'"),
         (lambda tmp: ["--gains", str(write(tmp / "g.toml", "[design]\nbandwidth = true\n"))], "bandwidth must be a finite number > 0"),
         (lambda tmp: ["--urdf", str(write(tmp / "massless.urdf", MASSLESS_TIP))], "makes no MuJoCo plant"),
         (lambda tmp: ["--urdf", str(write_bytes(tmp / "binary.urdf", b"\xff\xfe<robot"))], "cannot be read as text"),
+        (lambda tmp: ["--urdf", str(tmp)], "is a folder"),
+        (lambda tmp: ["--urdf", str(fifo(tmp / "urdf.fifo"))], "is a FIFO"),
+        (lambda tmp: ["--gains", "/dev/zero"], "is a character device"),
+        (lambda tmp: ["--urdf", str(sparse(tmp / "huge.urdf", 3 * 2**30))], "larger than 64 MiB"),
+        (lambda tmp: ["--gains", str(sparse(tmp / "huge.json", 2**20 + 1))], "larger than 1 MiB"),
+        (lambda tmp: ["--duration", "1e6"], "duration: expected a number in [1, 3600] s"),
+        (lambda tmp: ["--duration", "1e9"], "duration: expected a number in [1, 3600] s"),
+        (lambda tmp: ["--duration", "nan"], "duration: expected a number in [1, 3600] s"),
+        (lambda tmp: ["--payload", "1e300"], "payload: expected a number in [0.001, "),
+        (lambda tmp: ["--payload", "-1"], "payload: expected a number in [0.001, "),
+        (lambda tmp: ["--payload", "1e-300"], "payload: expected a number in [0.001, "),
+        (lambda tmp: ["--excitation-iterations", "1000000000"], "excitation iterations: expected an integer from 0 to 10000"),
+        (lambda tmp: ["--gains", str(write(tmp / "g.toml", "[pd_plus]\nkp = 1e308\nkd = 1.0\n"))], "finite gains >= 0 and <= 1e+09"),
+        (lambda tmp: ["--gains", str(write(tmp / "g.json", '{"pd_plus": {"kp": "100", "kd": 1}}'))], "expected a number or 6 numbers, got '100'"),
+        (lambda tmp: ["--gains", str(write(tmp / "g.toml", "[design]\nbandwidth = 1e5\n"))], "bandwidth must be a finite number > 0 and <= 3141.59"),
+        (lambda tmp: ["--gains", str(write(tmp / "g.json", "[" * 100_000 + "]" * 100_000))], "nested too deeply"),
+        (lambda tmp: ["--gains", str(write(tmp / "g.toml", "a = " + "[" * 10_000 + "]" * 10_000))], "nested too deeply"),
+        (lambda tmp: ["--out", str(user_folder(tmp / "mine"))], "is not a zerog bench report"),
     ],
 )
 def test_bad_input_is_one_line_before_any_work(args, words, tmp_path):
@@ -267,3 +307,6 @@ def test_bad_input_is_one_line_before_any_work(args, words, tmp_path):
     assert len(lines) == 1 and words in lines[0], run.stderr
     assert "[1/5]" not in run.stdout  # nothing long started
     assert not (out / "records").exists() or not any((out / "records").iterdir())
+    assert not any(".zerog-" in p.name for p in tmp_path.iterdir())  # no staging folder left
+    if (tmp_path / "mine").exists():
+        assert (tmp_path / "mine" / "records" / "flight.mcap").read_bytes() == b"the user's"

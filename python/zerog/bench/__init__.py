@@ -11,7 +11,7 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import Callable, List, Optional
+from typing import Callable, List, NoReturn, Optional
 
 from .gains import CONTROLLERS, controller_name
 from .pipeline import BenchError, BenchOptions, BenchResult, prepare, run_bench
@@ -21,21 +21,53 @@ __all__ = ["BenchError", "BenchOptions", "BenchResult", "main", "run"]
 
 
 def run(options: BenchOptions, progress: Callable[[str], None] = print) -> BenchResult:
-    """The whole bench: checks, runs, report. Returns the result (``result.report_path``)."""
+    """The whole bench: checks, runs, report. Returns the result (``result.report_path``).
+
+    The run writes into a staging folder that becomes ``options.out`` only when the report is
+    complete: a run that fails or is interrupted leaves ``options.out`` as it was."""
     prepared = prepare(options)
+    folder = prepared.folder
     try:
-        result = run_bench(prepared, progress)
-    except ValueError as e:
-        # Identification or a controller refusing what the run produced (an experiment
-        # that does not excite every parameter, ...): one line, not a traceback.
-        raise BenchError(f"the run stopped: {e}") from None
-    progress("[4/5] report: tables, figures and records")
-    write_report(result)
+        try:
+            result = run_bench(prepared, progress)
+        except ValueError as e:
+            # Identification or a controller refusing what the run produced (an experiment
+            # that does not excite every parameter, ...): one line, not a traceback.
+            raise BenchError(f"the run stopped: {e}") from None
+        progress("[4/5] report: tables, figures and records")
+        write_report(result)
+        folder.publish(warn=result.warnings.append)
+    except BaseException:
+        folder.discard()
+        raise
+    for r in result.runs:
+        r.record_path = folder.target / r.record_path.relative_to(folder.staging)
+    result.folder = folder.target
+    result.report_path = folder.target / "report.md"
     return result
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse's errors in one line (its usage block is what ``--help`` is for)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: {_one_line(message)} (see --help)\n")
+
+
+def _one_line(message: str) -> str:
+    """``message`` on one line, with an echoed input of any length cut to a readable size."""
+    line = "; ".join(part.strip() for part in message.splitlines() if part.strip())
+    if len(line) > _MAX_LINE:
+        line = f"{line[: _MAX_LINE // 2]} … {line[-_MAX_LINE // 4 :]} ({len(line)} characters in all)"
+    return line
+
+
+#: The longest error line printed: a name or path echoed from the input can be any length.
+_MAX_LINE = 1000
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _OneLineParser(
         prog="zerog bench",
         description="Identify the arm on a MuJoCo plant, then compare PD+, VS, cascaded PD+ and computed "
         "torque with the identified model, on the ground (gravity compensated) and in space (no gravity), "
@@ -52,7 +84,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--gains", type=Path, help="a TOML or JSON gains file (see zerog.bench.gains)")
     p.add_argument("--duration", type=float, default=30.0, help="test trajectory duration [s] (default 30)")
-    p.add_argument("--out", type=Path, default=Path("zerog-bench-report"), help="report folder (default ./zerog-bench-report)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("zerog-bench-report"),
+        help="report folder (default ./zerog-bench-report): a new or empty folder, or a previous zerog "
+        "report with --overwrite; nothing else in it is ever touched",
+    )
+    p.add_argument("--overwrite", action="store_true", help="replace the previous zerog report in --out")
     p.add_argument("--seed", type=int, default=0, help="random seed: the same seed gives the same report (default 0)")
     p.add_argument("--mode", choices=("both", "ground", "space"), default="both", help="ground, space or both (default)")
     p.add_argument("--excitation-iterations", type=int, default=150, help="optimiser iterations of the excitation design (default 150; it stops earlier when converged)")
@@ -72,7 +111,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         controllers = [controller_name(c) for c in args.controllers.split(",") if c.strip()]
     except ValueError as e:
-        print(f"zerog bench: {e}", file=sys.stderr)
+        print(f"zerog bench: {_one_line(str(e))}", file=sys.stderr)
         return 2
     options = BenchOptions(
         urdf=args.urdf,
@@ -82,6 +121,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         gains=args.gains,
         duration=args.duration,
         out=args.out,
+        overwrite=args.overwrite,
         seed=args.seed,
         modes=("ground", "space") if args.mode == "both" else (args.mode,),
         excitation_iterations=args.excitation_iterations,
@@ -94,8 +134,13 @@ def main(argv: Optional[List[str]] = None) -> int:
         result = run(options, progress=lambda line: print(line, flush=True))
     except BenchError as e:
         # One line whatever the cause (MuJoCo's compiler errors span several).
-        message = "; ".join(line.strip() for line in str(e).splitlines() if line.strip())
-        print(f"zerog bench: {message}", file=sys.stderr)
+        print(f"zerog bench: {_one_line(str(e))}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"zerog bench: interrupted; {str(options.out)!r} is as it was", file=sys.stderr)
+        return 130
+    except MemoryError as e:
+        print(f"zerog bench: out of memory ({_one_line(str(e))}); {str(options.out)!r} is as it was", file=sys.stderr)
         return 2
     print(f"[5/5] verdict ({time.perf_counter() - start:.0f} s in all)")
     for mode, tiers in result.ranking.items():

@@ -25,13 +25,13 @@ from __future__ import annotations
 
 import json
 import math
+import reprlib
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Dict, Mapping, Optional, Sequence
 
 import numpy as np
 
-from .text_file import read_text_file
+from .text_file import UserPath, read_text_file, user_path
 
 #: The controllers of the bench, by the name used on the command line and in files.
 CONTROLLERS = ("pd_plus", "variable_structure", "cascaded_pd_plus", "computed_torque")
@@ -92,34 +92,53 @@ def controller_name(name: str) -> str:
     key = ALIASES.get(key, key)
     if key not in CONTROLLERS:
         raise ValueError(
-            f"controller {name!r}: expected one of {', '.join(CONTROLLERS)} "
+            f"controller {reprlib.repr(name)}: expected one of {', '.join(CONTROLLERS)} "
             f"(or {', '.join(ALIASES)})"
         )
     return key
 
 
+#: The largest gain a file may give, in its SI unit: 1e9 N m/rad turns a microradian into a
+#: kilonewton-metre, beyond any arm's servo loop; a larger number is a unit or typing mistake,
+#: and at 1e308 the torque overflows to infinity.
+MAX_GAIN = 1e9
+#: Design rule bounds: a closed-loop bandwidth must stay below the 1 kHz servo rate's Nyquist
+#: frequency π/Δt; damping, Υ's factor and the boundary layer have no use beyond these.
+_DESIGN_BOUNDS = {"bandwidth": math.pi / 1e-3, "damping": 10.0, "upsilon_factor": 100.0, "boundary_layer": 10.0}
+#: The cascade's derivative filter time [s]: longer than a second filters the whole motion.
+MAX_FILTER_TIME = 1.0
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
 def _gain(value: Any, where: str, dof: int) -> np.ndarray:
-    if isinstance(value, bool) or (isinstance(value, list) and any(isinstance(v, bool) for v in value)):
-        raise GainsError(f"{where}: expected a number or {dof} numbers, got {value!r}")
+    """A number for every joint or one per joint (never text or booleans, which NumPy would
+    turn into numbers), finite, in [0, MAX_GAIN]."""
+    values = value if isinstance(value, list) else [value]
+    if not values or not all(_is_number(v) for v in values):
+        raise GainsError(f"{where}: expected a number or {dof} numbers, got {reprlib.repr(value)}")
     try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise GainsError(f"{where}: expected a number or {dof} numbers, got {value!r}") from None
-    if a.ndim == 0:
-        a = np.full(dof, float(a))
+        a = np.asarray(values, dtype=float)
+    except OverflowError:  # an integer beyond float's range
+        raise GainsError(f"{where}: expected finite gains >= 0 and <= {MAX_GAIN:g}, got {reprlib.repr(value)}") from None
+    if not isinstance(value, list):
+        a = np.full(dof, float(a[0]))
     if a.shape != (dof,):
         raise GainsError(f"{where}: expected a number or {dof} numbers (one per joint), got {a.size}")
-    if not np.all(np.isfinite(a)) or np.any(a < 0):
-        raise GainsError(f"{where}: expected finite gains >= 0, got {a.tolist()}")
+    if not np.all(np.isfinite(a)) or np.any(a < 0) or np.any(a > MAX_GAIN):
+        raise GainsError(f"{where}: expected finite gains >= 0 and <= {MAX_GAIN:g}, got {a.tolist()}")
     return a
 
 
-def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[str, Any]]]":
-    """The design rule and the explicit controller gains of a TOML (``.toml``) or JSON file,
-    checked: unknown sections or keys, missing required keys, negative or non-finite gains
-    and wrong lengths are errors naming the file and the key."""
-    path = Path(path)
-    text = read_text_file(path, "gains file", GainsError)
+def read_gains_file(path: UserPath, dof: int, max_bytes: int = 2**20) -> "tuple[DesignRule, Dict[str, Dict[str, Any]]]":
+    """The design rule and the explicit controller gains of a TOML (``.toml``) or JSON file of
+    at most ``max_bytes``, checked: unknown sections or keys, missing required keys, text
+    where a number belongs, negative, non-finite or out-of-range gains and wrong lengths are
+    errors naming the file and the key."""
+    text = read_text_file(path, "gains file", GainsError, max_bytes)
+    path = user_path(path)
     try:
         if path.suffix.lower() == ".toml":
             try:
@@ -132,12 +151,15 @@ def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[s
     except ValueError as e:
         kind = "TOML" if path.suffix.lower() == ".toml" else "JSON"
         raise GainsError(f"gains file {str(path)!r}: not valid {kind}: {e}") from None
+    except RecursionError:
+        # Both parsers recurse per nesting level; a gains file is two levels deep.
+        raise GainsError(f"gains file {str(path)!r}: nested too deeply (expected sections of keys)") from None
     if not isinstance(data, Mapping):
         raise GainsError(f"gains file {str(path)!r}: expected a table of sections")
     rule = DesignRule()
     explicit: Dict[str, Dict[str, Any]] = {}
     for section, body in data.items():
-        where = f"gains file {str(path)!r}, [{section}]"
+        where = f"gains file {str(path)!r}, [{reprlib.repr(section)[1:-1]}]"
         if section != "design" and section not in _KEYS:
             raise GainsError(f"{where}: unknown section (expected design, {', '.join(CONTROLLERS)})")
         if not isinstance(body, Mapping):
@@ -146,9 +168,10 @@ def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[s
             values = {}
             for key, value in body.items():
                 if key not in _DESIGN_KEYS:
-                    raise GainsError(f"{where}: unknown key {key!r} (expected {', '.join(_DESIGN_KEYS)})")
-                if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                    raise GainsError(f"{where}: {key} must be a finite number > 0, got {value!r}")
+                    raise GainsError(f"{where}: unknown key {reprlib.repr(key)} (expected {', '.join(_DESIGN_KEYS)})")
+                high = _DESIGN_BOUNDS[key]
+                if not _is_number(value) or not 0 < value <= high:
+                    raise GainsError(f"{where}: {key} must be a finite number > 0 and <= {high:g}, got {reprlib.repr(value)}")
                 values[key] = float(value)
             rule = DesignRule(**values)
             continue
@@ -156,7 +179,7 @@ def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[s
         for key in body:
             if key not in required and key not in optional:
                 raise GainsError(
-                    f"{where}: unknown key {key!r} (expected {', '.join(required + optional)})"
+                    f"{where}: unknown key {reprlib.repr(key)} (expected {', '.join(required + optional)})"
                 )
         missing = [k for k in required if k not in body]
         if missing:
@@ -165,11 +188,13 @@ def read_gains_file(path: Path, dof: int) -> "tuple[DesignRule, Dict[str, Dict[s
         for key, value in body.items():
             if key == "velocity_feedforward":
                 if value not in ("desired", "off"):
-                    raise GainsError(f"{where}: velocity_feedforward must be 'desired' or 'off', got {value!r}")
+                    raise GainsError(f"{where}: velocity_feedforward must be 'desired' or 'off', got {reprlib.repr(value)}")
                 gains[key] = value
             elif key == "derivative_filter_time":
-                if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-                    raise GainsError(f"{where}: derivative_filter_time must be a number >= 0 s, got {value!r}")
+                if not _is_number(value) or not 0 <= value <= MAX_FILTER_TIME:
+                    raise GainsError(
+                        f"{where}: derivative_filter_time must be a number >= 0 s and <= {MAX_FILTER_TIME:g} s, got {reprlib.repr(value)}"
+                    )
                 gains[key] = float(value)
             else:
                 gains[key] = _gain(value, f"{where}, {key}", dof)

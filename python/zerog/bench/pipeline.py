@@ -16,7 +16,7 @@ Every input is checked before the long work starts (:func:`prepare`).
 from __future__ import annotations
 
 import math
-import tempfile
+import reprlib
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -42,7 +42,9 @@ from ..records import RunMetadata, write_record
 from .closed_loop import Run, run_closed_loop
 from .gains import CONTROLLERS, TITLES, DesignRule, design_gains, joint_inertia, read_gains_file, switching_gain
 from .metrics import TrackingMetrics, tracking_metrics
-from .text_file import read_text_file
+from .memory import available_bytes, run_bytes
+from .report_folder import ReportFolder, claim
+from .text_file import read_text_file, user_path
 from .trajectories import random_trajectory
 
 Mode = Literal["ground", "space"]
@@ -51,6 +53,21 @@ MODES: Tuple[Mode, Mode] = ("ground", "space")
 
 class BenchError(ValueError):
     """An input the bench cannot use; the message is one line naming it."""
+
+
+#: The longest test trajectory [s]: one period of a Fourier series; an hour at 1 kHz is
+#: 3.6 million samples per run, far more than a comparison of tracking needs.
+MAX_DURATION = 3600.0
+#: More optimiser iterations than this is a typo: the design converges in a few hundred.
+MAX_EXCITATION_ITERATIONS = 10_000
+#: A run may hold at most this share of the memory the machine has available.
+MEMORY_SHARE = 0.5
+#: The lightest payload [kg].
+MIN_PAYLOAD = 1e-3
+#: A URDF larger than this is not an arm's description (meshes are separate files).
+MAX_URDF_BYTES = 64 * 2**20
+#: A gains file is a few tables of numbers.
+MAX_GAINS_BYTES = 2**20
 
 
 @dataclass
@@ -65,6 +82,8 @@ class BenchOptions:
     #: Test trajectory duration [s] (one period of its Fourier series).
     duration: float = 30.0
     out: Path = Path("zerog-bench-report")
+    #: Replace a previous zerog report in ``out`` (never anything zerog did not write).
+    overwrite: bool = False
     seed: int = 0
     modes: Sequence[Mode] = MODES
     #: Optimiser iterations of the excitation design.
@@ -87,6 +106,8 @@ class Prepared:
     #: The plant with the URDF's (or the default robot's) torque limits: built while checking,
     #: and the bench's measure of the torques its trajectories need.
     probe: Plant
+    #: Where the run writes, and where its report goes when it has finished.
+    folder: ReportFolder
 
 
 def prepare(options: BenchOptions) -> Prepared:
@@ -95,7 +116,7 @@ def prepare(options: BenchOptions) -> Prepared:
     if options.urdf is None:
         urdf_text = _native.DEFAULT_ROBOT_URDF
     else:
-        urdf_text = read_text_file(Path(options.urdf), "URDF", BenchError)
+        urdf_text = read_text_file(options.urdf, "URDF", BenchError, MAX_URDF_BYTES)
     try:
         model = Model.from_urdf_string(urdf_text, base=options.base, tip=options.tip)
     except ValueError as e:
@@ -107,26 +128,43 @@ def prepare(options: BenchOptions) -> Prepared:
         raise BenchError(f"controllers: expected some of {', '.join(CONTROLLERS)}, got {list(options.controllers)}")
     if not options.modes or any(m not in MODES for m in options.modes):
         raise BenchError(f"modes: expected ground and/or space, got {list(options.modes)}")
-    if not (math.isfinite(options.duration) and options.duration >= 1.0):
-        raise BenchError(f"duration: expected at least 1 s, got {options.duration}")
+    _check_number("duration", options.duration, 1.0, MAX_DURATION, "s")
     # The processing is fixed (a 5 Hz position filter, 0.5 s borders, 100 Hz after
     # decimation): the excitation's fifth harmonic must stay well below 5 Hz and one period
-    # well above the borders, hence w_f <= 2 rad/s (5 w_f = 1.6 Hz, period >= 3.1 s).
-    if not (math.isfinite(options.excitation_fundamental) and 0 < options.excitation_fundamental <= 2.0):
+    # well above the borders, hence w_f <= 2 rad/s (5 w_f = 1.6 Hz, period >= 3.1 s). One
+    # period is one identification run, no longer than the longest test trajectory.
+    _check_number(
+        "excitation fundamental", options.excitation_fundamental, 2 * math.pi / MAX_DURATION, 2.0, "rad/s"
+    )
+    if isinstance(options.seed, bool) or not isinstance(options.seed, int) or not 0 <= options.seed < 2**63:
+        raise BenchError(f"seed: expected an integer in [0, 2^63), got {reprlib.repr(options.seed)}")
+    if not isinstance(options.excitation_iterations, int) or not 0 <= options.excitation_iterations <= MAX_EXCITATION_ITERATIONS:
         raise BenchError(
-            f"excitation fundamental: expected a frequency in (0, 2] rad/s, got {options.excitation_fundamental}"
+            f"excitation iterations: expected an integer from 0 to {MAX_EXCITATION_ITERATIONS}, "
+            f"got {reprlib.repr(options.excitation_iterations)}"
         )
-    if not 0 <= options.seed < 2**63:
-        raise BenchError(f"seed: expected an integer in [0, 2^63), got {options.seed}")
-    if options.excitation_iterations < 0:
-        raise BenchError(f"excitation iterations: expected >= 0, got {options.excitation_iterations}")
-    if options.payload is not None and not (math.isfinite(options.payload) and options.payload > 0):
-        raise BenchError(f"payload: expected a mass > 0 kg, got {options.payload}")
+    if options.payload is not None:
+        # A payload heavier than the arm's own moving links is not one it can carry (MuJoCo
+        # would simulate it, the comparison would say nothing); below a gram it is none, and
+        # MuJoCo refuses its inertia (below 1e-15 kg m²).
+        arm_mass = float(np.sum(model.parameters[0::13]))
+        _check_number("payload", options.payload, MIN_PAYLOAD, arm_mass, "kg (up to the arm's moving mass)")
+    runs = len(options.controllers) * len(options.modes)
+    excitation_samples = int(round(2 * math.pi / options.excitation_fundamental * 1000))
+    need = run_bytes(model.dof, int(round(options.duration * 1000)), runs) + run_bytes(model.dof, excitation_samples, 2)
+    have = available_bytes()
+    if have is not None and need > MEMORY_SHARE * have:
+        raise BenchError(
+            f"duration: {options.duration:g} s needs about {need / 2**30:.1f} GiB for {runs} runs and the "
+            f"identification's two, more than "
+            f"{100 * MEMORY_SHARE:.0f} % of the {have / 2**30:.1f} GiB this machine has available; "
+            "choose a shorter duration or fewer controllers"
+        )
     rule = DesignRule()
     explicit: Dict[str, Dict[str, Any]] = {}
     if options.gains is not None:
         try:
-            rule, explicit = read_gains_file(Path(options.gains), model.dof)
+            rule, explicit = read_gains_file(options.gains, model.dof, MAX_GAINS_BYTES)
         except ValueError as e:
             raise BenchError(str(e)) from None
     try:
@@ -135,19 +173,17 @@ def prepare(options: BenchOptions) -> Prepared:
         probe = Plant(urdf_text, PlantConfig(payload=_payload(options), seed=options.seed), base=options.base, tip=options.tip)
     except ValueError as e:
         raise BenchError(f"URDF {str(options.urdf or 'default robot')!r} makes no MuJoCo plant: {e}") from None
-    out = Path(options.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        for folder, pattern in (("records", "*.mcap"), ("figures", "*.png")):
-            (out / folder).mkdir(exist_ok=True)
-            # A previous run's files would mix with this run's: only the bench's own go.
-            for stale in (out / folder).glob(pattern):
-                stale.unlink()
-        with tempfile.NamedTemporaryFile(dir=out, prefix=".zerog-write-check"):
-            pass
-    except OSError as e:
-        raise BenchError(f"output folder {str(out)!r} is not writable: {e.strerror or e}") from None
-    return Prepared(options, urdf_text, model, rule, explicit, probe)
+    # Last, once every other input is known good: the staging folder is the only thing
+    # prepare creates.
+    folder = claim(user_path(options.out), options.overwrite, BenchError)
+    return Prepared(options, urdf_text, model, rule, explicit, probe, folder)
+
+
+def _check_number(what: str, value: Any, low: float, high: float, unit: str) -> None:
+    """``value`` is a number in ``[low, high]`` (so finite)."""
+    # Comparisons are false for NaN, and exact for ints of any size (no float overflow).
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not low <= value <= high:
+        raise BenchError(f"{what}: expected a number in [{low:g}, {high:g}] {unit}, got {reprlib.repr(value)}")
 
 
 def _payload(options: BenchOptions) -> Optional[Payload]:
@@ -187,6 +223,8 @@ class BenchResult:
     verdict: str = ""
     claims: List[Dict[str, Any]] = field(default_factory=list)
     report_path: Optional[Path] = None
+    #: The folder the run's files are in: the staging folder until the run is published.
+    folder: Path = Path(".")
     #: `time.perf_counter()` when the run started, for the total in the timings.
     started: float = 0.0
 
@@ -263,8 +301,8 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
     timings: Dict[str, float] = {}
     clock = time.perf_counter
     started = clock()
-    out = Path(o.out)
-    records = out / "records"
+    records = prepared.folder.staging / "records"
+    records.mkdir()
 
     limits: Literal["paper", "model"] = "paper" if dof == 6 else "model"
     # 1. Excitation: optimised; a held-out trajectory and the test trajectory, random, each
@@ -418,6 +456,7 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
         timings=timings,
         warnings=warnings,
         started=started,
+        folder=prepared.folder.staging,
     )
 
 

@@ -217,7 +217,7 @@ def summary(result: BenchResult) -> Dict[str, Any]:
             {
                 "controller": r.controller,
                 "mode": r.mode,
-                "record": str(r.record_path.relative_to(result.options.out)),
+                "record": str(r.record_path.relative_to(result.folder)),
                 **r.metrics.to_dict(),
                 "real_time_factor": r.run.real_time_factor,
                 "median_step_seconds": float(np.median(r.run.step_seconds)),
@@ -383,6 +383,7 @@ def figures(result: BenchResult, folder: Path) -> List[str]:
 
     dof = result.model.dof
     names: List[str] = []
+    folder.mkdir(exist_ok=True)
 
     def save(fig: Any, name: str) -> None:
         fig.tight_layout()
@@ -482,7 +483,7 @@ def figures(result: BenchResult, folder: Path) -> List[str]:
 
 def write_report(result: BenchResult) -> Path:
     """Ranks, checks the claims, and writes ``report.md``, ``summary.json`` and the figures."""
-    out = Path(result.options.out)
+    out = result.folder
     start = time.perf_counter()
     rank(result)
     check_claims(result)

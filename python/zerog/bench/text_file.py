@@ -1,17 +1,64 @@
 """Reading a user's text input file (a URDF, a gains file) with one kind of error for every
-way it can fail."""
+way it can fail: a path that is not there, a folder, a FIFO or a device, a file larger than
+the input can be, bytes that are not text."""
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
-from typing import Type
+from typing import Type, Union
+
+#: What ``os.fspath`` accepts: ``str``, ``bytes`` and ``os.PathLike`` paths.
+UserPath = Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]
+
+_KINDS = (
+    (stat.S_ISDIR, "a folder"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
 
 
-def read_text_file(path: Path, what: str, error: Type[Exception]) -> str:
-    """The text of ``path``; ``error`` naming ``what`` and the path when it does not exist, cannot
-    be read or is not text."""
-    if not path.is_file():
-        raise error(f"{what} {str(path)!r} does not exist")
+def user_path(path: UserPath) -> Path:
+    """``path`` as a :class:`Path`, whichever of Python's path types it is."""
+    return Path(os.fsdecode(os.fspath(path)))
+
+
+def file_kind(mode: int) -> str:
+    """What a file of ``st_mode`` ``mode`` is, in words."""
+    return next((words for test, words in _KINDS if test(mode)), "not a regular file")
+
+
+def read_text_file(path: UserPath, what: str, error: Type[Exception], max_bytes: int) -> str:
+    """The text of ``path``; ``error`` naming ``what`` and the path when it does not exist, is
+    not a regular file, is larger than ``max_bytes``, cannot be read or is not UTF-8 text.
+
+    The file is opened without blocking and checked on its open descriptor before any byte is
+    read: a FIFO would otherwise wait for a writer forever and ``/dev/zero`` fill the memory.
+    At most ``max_bytes + 1`` bytes are read, since a size in ``stat`` can be wrong (``/proc``)."""
+    p = user_path(path)
+    name = f"{what} {str(p)!r}"
     try:
-        return path.read_text()
-    except (OSError, UnicodeDecodeError) as e:
-        raise error(f"{what} {str(path)!r} cannot be read as text: {e}") from None
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        raise error(f"{name} does not exist") from None
+    except IsADirectoryError:
+        raise error(f"{name} is a folder, expected a file") from None
+    except OSError as e:
+        raise error(f"{name} cannot be opened: {e.strerror or e}") from None
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        raise error(f"{name} is {file_kind(mode)}, expected a regular file")
+    with os.fdopen(fd, "rb") as f:
+        try:
+            data = f.read(max_bytes + 1)
+        except OSError as e:
+            raise error(f"{name} cannot be read: {e.strerror or e}") from None
+    if len(data) > max_bytes:
+        raise error(f"{name} is larger than {max_bytes // 2**20} MiB, more than {what} can be")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise error(f"{name} cannot be read as text: byte {e.start} is not UTF-8") from None
