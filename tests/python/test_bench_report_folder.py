@@ -11,7 +11,7 @@ import pytest
 
 import zerog.bench as bench
 from zerog.bench import BenchError, main
-from zerog.bench.report_folder import MARKER, claim
+from zerog.bench.report_folder import MARKER, PublishError, claim
 from zerog.bench.text_file import read_text_file
 
 SHORT = ["--duration", "2", "--excitation-iterations", "2", "--excitation-fundamental", "1.0"]
@@ -198,3 +198,121 @@ def test_input_files_that_are_not_regular_are_named_not_read(tmp_path):
         f.truncate(2**20 + 1)  # sparse: no disk used
     with pytest.raises(BenchError, match="larger than 1 MiB"):
         read_text_file(big, "URDF", BenchError, 2**20)
+
+
+def test_a_forged_marker_names_nothing_outside_the_folder(tmp_path):
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "thesis.md").write_text("precious too")
+    target = tmp_path / "sub" / "report"
+    target.mkdir(parents=True)
+    fake_report(target, files=("report.md",))
+    marker = json.loads((target / MARKER).read_text())
+    marker["files"] += ["../../victim.txt", str(elsewhere / "thesis.md"), "../", "./report.md", "a/../../x"]
+    (target / MARKER).write_text(json.dumps(marker))
+    publish_new(target, overwrite=True)
+    assert victim.read_text() == "precious"
+    assert (elsewhere / "thesis.md").read_text() == "precious too"
+    assert tree(target).keys() == {"report.md", "records/b.mcap", MARKER}
+
+
+def test_a_folder_swapped_for_a_link_during_the_run_leads_nowhere(tmp_path):
+    data = tmp_path / "data"
+    data.mkdir()
+    (data / "a.mcap").write_bytes(b"the user's, outside --out")
+    target = tmp_path / "report"
+    target.mkdir()
+    fake_report(target)  # holds records/a.mcap
+    folder = claim(target, True, BenchError)
+    # During the run: records/ replaced by a link to the user's data.
+    for f in (target / "records").iterdir():
+        f.unlink()
+    (target / "records").rmdir()
+    (target / "records").symlink_to(data, target_is_directory=True)
+    (folder.staging / "report.md").write_text("new")
+    warnings: list = []
+    folder.publish(warnings.append)
+    assert (data / "a.mcap").read_bytes() == b"the user's, outside --out"
+    assert len(warnings) == 1  # the link is kept, aside, and said so
+    assert (target / "report.md").read_text() == "new"
+
+
+def test_the_target_swapped_for_a_link_during_the_run_is_not_entered(tmp_path):
+    target = tmp_path / "report"
+    target.mkdir()
+    fake_report(target)
+    folder = claim(target, True, BenchError)
+    keep = tmp_path / "keep"
+    target.rename(keep)
+    target.symlink_to(keep, target_is_directory=True)
+    (folder.staging / "report.md").write_text("new")
+    before = tree(keep)
+    with pytest.raises(PublishError, match="no longer a folder: the new report is kept in"):
+        folder.publish(lambda _: None)
+    assert tree(keep) == before
+    assert (folder.staging / "report.md").read_text() == "new"
+
+
+def test_a_file_written_into_the_empty_target_during_the_run_is_kept(tmp_path):
+    target = tmp_path / "empty"
+    target.mkdir()
+    folder = claim(target, False, BenchError)
+    (target / "mine.txt").write_text("the user's")
+    (folder.staging / "report.md").write_text("new")
+    with pytest.raises(PublishError, match="changed during the run"):
+        folder.publish(lambda _: None)
+    assert (target / "mine.txt").read_text() == "the user's"
+    assert (folder.staging / "report.md").read_text() == "new"
+
+
+def test_a_previous_report_removed_during_the_run_is_simply_replaced(tmp_path):
+    target = tmp_path / "report"
+    target.mkdir()
+    fake_report(target)
+    folder = claim(target, True, BenchError)
+    target.rename(tmp_path / "moved-by-the-user")
+    (folder.staging / "report.md").write_text("new")
+    folder.publish(lambda _: None)
+    assert (target / "report.md").read_text() == "new"
+    assert (tmp_path / "moved-by-the-user" / "report.md").read_text() == "old report.md"
+    assert leftovers(tmp_path) == []
+
+
+def test_a_damaged_or_hostile_marker_is_no_marker(tmp_path):
+    for body in ("[" * 200_000, "{", json.dumps({"kind": "zerog bench report", "files": "all"}), "x" * (2**20 + 1)):
+        target = tmp_path / f"report{len(body)}"
+        target.mkdir()
+        (target / "report.md").write_text("old")
+        (target / MARKER).write_text(body)
+        with pytest.raises(BenchError, match="not a zerog bench report"):
+            claim(target, True, BenchError)
+
+
+def test_the_report_gets_the_permissions_a_new_folder_would(tmp_path):
+    target = tmp_path / "report"
+    publish_new(target)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o777 & ~umask
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    shared.chmod(0o2775)
+    publish_new(shared)
+    assert shared.stat().st_mode & 0o7777 == 0o2775
+
+
+def test_a_long_folder_name_is_no_problem(tmp_path):
+    target = tmp_path / ("r" * 250)
+    publish_new(target)
+    assert (target / "report.md").exists()
+
+
+def test_the_current_folder_is_refused(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for out in (".", "..", str(tmp_path)):
+        with pytest.raises(BenchError, match="current folder"):
+            claim(Path(out), True, BenchError)
+    with pytest.raises(BenchError, match="output folder: expected a path, got an empty one"):
+        bench.prepare(bench.BenchOptions(out=""))

@@ -16,6 +16,7 @@ from typing import Callable, List, NoReturn, Optional
 from .gains import CONTROLLERS, controller_name
 from .pipeline import BenchError, BenchOptions, BenchResult, prepare, run_bench
 from .report import write_report
+from .report_folder import PublishError
 
 __all__ = ["BenchError", "BenchOptions", "BenchResult", "main", "run"]
 
@@ -37,6 +38,13 @@ def run(options: BenchOptions, progress: Callable[[str], None] = print) -> Bench
         progress("[4/5] report: tables, figures and records")
         write_report(result)
         folder.publish(warn=result.warnings.append)
+    except PublishError as e:
+        raise BenchError(str(e)) from None  # the finished report stays where it says
+    except KeyboardInterrupt:
+        if not folder.published:
+            folder.discard()
+            raise
+        # Ctrl-C held back while the report moved into place: the run is complete.
     except BaseException:
         folder.discard()
         raise
@@ -73,7 +81,8 @@ def _parser() -> argparse.ArgumentParser:
         "torque with the identified model, on the ground (gravity compensated) and in space (no gravity), "
         "and say which to take.",
     )
-    p.add_argument("--urdf", type=Path, help="the arm's URDF (default: the embedded KUKA KR 210)")
+    # Paths as given (str): Path("") would read as ".", and the checks say "empty" instead.
+    p.add_argument("--urdf", help="the arm's URDF (default: the embedded KUKA KR 210)")
     p.add_argument("--base", help="base link of the chain (default: the URDF's root)")
     p.add_argument("--tip", help="tip link of the chain (default: the end of the only moving chain)")
     p.add_argument(
@@ -82,12 +91,11 @@ def _parser() -> argparse.ArgumentParser:
         help="comma-separated controllers to compare (pd_plus, variable_structure, cascaded_pd_plus, "
         "computed_torque; or pd+, vs, cascade, ct); default: all",
     )
-    p.add_argument("--gains", type=Path, help="a TOML or JSON gains file (see zerog.bench.gains)")
+    p.add_argument("--gains", help="a TOML or JSON gains file (see zerog.bench.gains)")
     p.add_argument("--duration", type=float, default=30.0, help="test trajectory duration [s] (default 30)")
     p.add_argument(
         "--out",
-        type=Path,
-        default=Path("zerog-bench-report"),
+        default="zerog-bench-report",
         help="report folder (default ./zerog-bench-report): a new or empty folder, or a previous zerog "
         "report with --overwrite; nothing else in it is ever touched",
     )
@@ -139,6 +147,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     except KeyboardInterrupt:
         print(f"zerog bench: interrupted; {str(options.out)!r} is as it was", file=sys.stderr)
         return 130
+    except OSError as e:
+        # Writing a record or figure failed (a full disk, a folder removed meanwhile).
+        print(f"zerog bench: cannot write the report ({e.strerror or e}); {str(options.out)!r} is as it was", file=sys.stderr)
+        return 2
     except MemoryError as e:
         print(f"zerog bench: out of memory ({_one_line(str(e))}); {str(options.out)!r} is as it was", file=sys.stderr)
         return 2

@@ -104,9 +104,26 @@ def controller_name(name: str) -> str:
 MAX_GAIN = 1e9
 #: Design rule bounds: a closed-loop bandwidth must stay below the 1 kHz servo rate's Nyquist
 #: frequency π/Δt; damping, Υ's factor and the boundary layer have no use beyond these.
-_DESIGN_BOUNDS = {"bandwidth": math.pi / 1e-3, "damping": 10.0, "upsilon_factor": 100.0, "boundary_layer": 10.0}
+#: (low, high) of each design value: below 0.1 rad/s a bandwidth designs no servo loop (its
+#: gains round to nothing), and a damping below 0.05 is an oscillator.
+_DESIGN_BOUNDS = {
+    "bandwidth": (0.1, math.pi / 1e-3),
+    "damping": (0.05, 10.0),
+    "upsilon_factor": (0.0, 100.0),
+    "boundary_layer": (0.0, 10.0),
+}
 #: The cascade's derivative filter time [s]: longer than a second filters the whole motion.
 MAX_FILTER_TIME = 1.0
+
+
+def _unique_keys(pairs: "list[tuple[str, Any]]") -> Dict[str, Any]:
+    """A JSON object whose keys are all different (JSON itself lets the last one win)."""
+    data: Dict[str, Any] = {}
+    for key, value in pairs:
+        if key in data:
+            raise ValueError(f"key {reprlib.repr(key)} is given twice")
+        data[key] = value
+    return data
 
 
 def _is_number(value: Any) -> bool:
@@ -145,12 +162,14 @@ def read_gains_file(path: UserPath, dof: int, max_bytes: int = 2**20) -> "tuple[
                 import tomllib
             except ImportError:  # Python < 3.11
                 raise GainsError(f"gains file {str(path)!r}: TOML needs Python 3.11 or newer; use JSON") from None
-            data = tomllib.loads(text)
+            data = tomllib.loads(text)  # TOML itself refuses a key given twice
         else:
-            data = json.loads(text)
+            data = json.loads(text, object_pairs_hook=_unique_keys)
     except ValueError as e:
         kind = "TOML" if path.suffix.lower() == ".toml" else "JSON"
-        raise GainsError(f"gains file {str(path)!r}: not valid {kind}: {e}") from None
+        # Python's own limit on integer literals, worded for the user.
+        why = "a number of more than 4300 digits" if "int_max_str_digits" in str(e) else str(e)
+        raise GainsError(f"gains file {str(path)!r}: not valid {kind}: {why}") from None
     except RecursionError:
         # Both parsers recurse per nesting level; a gains file is two levels deep.
         raise GainsError(f"gains file {str(path)!r}: nested too deeply (expected sections of keys)") from None
@@ -169,9 +188,11 @@ def read_gains_file(path: UserPath, dof: int, max_bytes: int = 2**20) -> "tuple[
             for key, value in body.items():
                 if key not in _DESIGN_KEYS:
                     raise GainsError(f"{where}: unknown key {reprlib.repr(key)} (expected {', '.join(_DESIGN_KEYS)})")
-                high = _DESIGN_BOUNDS[key]
-                if not _is_number(value) or not 0 < value <= high:
-                    raise GainsError(f"{where}: {key} must be a finite number > 0 and <= {high:g}, got {reprlib.repr(value)}")
+                low, high = _DESIGN_BOUNDS[key]
+                if not _is_number(value) or not low < value <= high:
+                    raise GainsError(
+                        f"{where}: {key} must be a finite number > {low:g} and <= {high:g}, got {reprlib.repr(value)}"
+                    )
                 values[key] = float(value)
             rule = DesignRule(**values)
             continue

@@ -16,9 +16,10 @@ Every input is checked before the long work starts (:func:`prepare`).
 from __future__ import annotations
 
 import math
+import os
 import reprlib
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple
 
@@ -113,6 +114,15 @@ class Prepared:
 def prepare(options: BenchOptions) -> Prepared:
     """Loads the URDF, reads the gains file and checks the output folder, the controllers,
     the modes and the numbers; each problem is a :class:`BenchError` of one line."""
+    # Paths of every Python kind (str, bytes, os.PathLike) as Path, for the messages too.
+    options = replace(
+        options,
+        urdf=None if options.urdf is None else _as_path(options.urdf, "URDF"),
+        gains=None if options.gains is None else _as_path(options.gains, "gains file"),
+        out=_as_path(options.out, "output folder"),
+    )
+    if not isinstance(options.overwrite, bool):
+        raise BenchError(f"overwrite: expected True or False, got {reprlib.repr(options.overwrite)}")
     if options.urdf is None:
         urdf_text = _native.DEFAULT_ROBOT_URDF
     else:
@@ -136,9 +146,9 @@ def prepare(options: BenchOptions) -> Prepared:
     _check_number(
         "excitation fundamental", options.excitation_fundamental, 2 * math.pi / MAX_DURATION, 2.0, "rad/s"
     )
-    if isinstance(options.seed, bool) or not isinstance(options.seed, int) or not 0 <= options.seed < 2**63:
+    if not _is_int(options.seed) or not 0 <= options.seed < 2**63:
         raise BenchError(f"seed: expected an integer in [0, 2^63), got {reprlib.repr(options.seed)}")
-    if not isinstance(options.excitation_iterations, int) or not 0 <= options.excitation_iterations <= MAX_EXCITATION_ITERATIONS:
+    if not _is_int(options.excitation_iterations) or not 0 <= options.excitation_iterations <= MAX_EXCITATION_ITERATIONS:
         raise BenchError(
             f"excitation iterations: expected an integer from 0 to {MAX_EXCITATION_ITERATIONS}, "
             f"got {reprlib.repr(options.excitation_iterations)}"
@@ -175,8 +185,20 @@ def prepare(options: BenchOptions) -> Prepared:
         raise BenchError(f"URDF {str(options.urdf or 'default robot')!r} makes no MuJoCo plant: {e}") from None
     # Last, once every other input is known good: the staging folder is the only thing
     # prepare creates.
-    folder = claim(user_path(options.out), options.overwrite, BenchError)
+    folder = claim(options.out, options.overwrite, BenchError)
     return Prepared(options, urdf_text, model, rule, explicit, probe, folder)
+
+
+def _as_path(value: Any, what: str) -> Path:
+    if not isinstance(value, (str, bytes, os.PathLike)):
+        raise BenchError(f"{what}: expected a path, got {reprlib.repr(value)}")
+    if not os.fspath(value):
+        raise BenchError(f"{what}: expected a path, got an empty one")
+    return user_path(value)
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
 
 
 def _check_number(what: str, value: Any, low: float, high: float, unit: str) -> None:

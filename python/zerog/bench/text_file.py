@@ -34,22 +34,29 @@ def read_text_file(path: UserPath, what: str, error: Type[Exception], max_bytes:
     """The text of ``path``; ``error`` naming ``what`` and the path when it does not exist, is
     not a regular file, is larger than ``max_bytes``, cannot be read or is not UTF-8 text.
 
-    The file is opened without blocking and checked on its open descriptor before any byte is
-    read: a FIFO would otherwise wait for a writer forever and ``/dev/zero`` fill the memory.
+    Only a regular file is opened, without blocking, and checked again on its descriptor before
+    any byte is read: a FIFO would otherwise wait for a writer forever and ``/dev/zero`` fill
+    the memory.
     At most ``max_bytes + 1`` bytes are read, since a size in ``stat`` can be wrong (``/proc``)."""
+    if not os.fspath(path):
+        raise error(f"{what}: expected a path, got an empty one")
     p = user_path(path)
     name = f"{what} {str(p)!r}"
+    fd = -1
     try:
-        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+        # stat first: opening a device can act (a tape rewinds, a watchdog arms), so only a
+        # regular file is opened; fstat on the open file closes the race of a swap between.
+        mode = os.stat(p).st_mode
+        if stat.S_ISREG(mode):
+            fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+            mode = os.fstat(fd).st_mode
     except FileNotFoundError:
         raise error(f"{name} does not exist") from None
-    except IsADirectoryError:
-        raise error(f"{name} is a folder, expected a file") from None
     except OSError as e:
         raise error(f"{name} cannot be opened: {e.strerror or e}") from None
-    mode = os.fstat(fd).st_mode
     if not stat.S_ISREG(mode):
-        os.close(fd)
+        if fd >= 0:
+            os.close(fd)
         raise error(f"{name} is {file_kind(mode)}, expected a regular file")
     with os.fdopen(fd, "rb") as f:
         try:
@@ -59,6 +66,7 @@ def read_text_file(path: UserPath, what: str, error: Type[Exception], max_bytes:
     if len(data) > max_bytes:
         raise error(f"{name} is larger than {max_bytes // 2**20} MiB, more than {what} can be")
     try:
-        return data.decode("utf-8")
+        # utf-8-sig: a byte-order mark, as some editors write, is not part of the text.
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         raise error(f"{name} cannot be read as text: byte {e.start} is not UTF-8") from None
