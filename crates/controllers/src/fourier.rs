@@ -65,14 +65,35 @@ impl<T: Real, const N: usize, const H: usize> FourierTrajectory<T, N, H> {
             }
         }
         let frequency = core::array::from_fn(|l| fundamental * T::lit((l + 1) as f64));
-        Ok(Self {
+        let trajectory = Self {
             fundamental,
             offset,
             a,
             b,
             inverse_frequency: core::array::from_fn(|l| T::one() / frequency[l]),
             frequency,
-        })
+        };
+        trajectory.check_peaks()?;
+        Ok(trajectory)
+    }
+
+    /// Refuses finite coefficients whose trajectory is not (a fundamental so small, or
+    /// amplitudes so large, that `a/(w_f l)`, `w_f l a` or the sum overflows): the peaks bound
+    /// every sample, so finite peaks and offset-plus-amplitude make every sample finite.
+    fn check_peaks(&self) -> Result<(), ConfigError> {
+        let peaks = self.peaks();
+        all_finite(
+            &peaks.velocity,
+            "Fourier peak velocity (the coefficients overflow)",
+        )?;
+        all_finite(
+            &peaks.acceleration,
+            "Fourier peak acceleration (w_f l times the coefficients overflows)",
+        )?;
+        all_finite(
+            &(self.offset.abs() + peaks.position_amplitude),
+            "Fourier peak position (the coefficients over w_f l overflow)",
+        )
     }
 
     /// As [`new`](Self::new), with the offset chosen so that `q(0) = start` (eq. 15 corrected:
@@ -90,6 +111,7 @@ impl<T: Real, const N: usize, const H: usize> FourierTrajectory<T, N, H> {
             }
         }
         all_finite(&trajectory.offset, "Fourier offset")?;
+        trajectory.check_peaks()?;
         Ok(trajectory)
     }
 

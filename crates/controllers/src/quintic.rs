@@ -30,12 +30,24 @@ impl<T: Real, const N: usize> QuinticMove<T, N> {
         all_finite(&goal, "quintic goal position")?;
         finite(start_time, "quintic start time")?;
         finite_positive(duration, "quintic duration")?;
-        Ok(Self {
+        let sample = Self {
             start,
             delta: goal - start,
             start_time,
             duration,
-        })
+        };
+        // Finite ends whose move is not (|goal − start| or its speed over a tiny duration
+        // overflows) are refused: with these peaks finite, every sample is.
+        all_finite(&sample.delta, "quintic move goal − start (overflows)")?;
+        all_finite(
+            &sample.peak_velocity(),
+            "quintic peak velocity (|goal − start| / duration overflows)",
+        )?;
+        all_finite(
+            &sample.peak_acceleration(),
+            "quintic peak acceleration (|goal − start| / duration² overflows)",
+        )?;
+        Ok(sample)
     }
 
     /// The peak speed of each joint, `15/8 |Δq| / T` (at mid-move).

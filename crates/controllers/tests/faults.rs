@@ -282,3 +282,40 @@ fn constructors_refuse_bad_numbers() {
     .to_string();
     assert_eq!(message, "K_D of joint 4 must be >= 0");
 }
+
+/// A step the controller refuses (it faults on a non-finite measurement or a bad period) does
+/// not move the clock or the reference sample: after `reset`, the controller steps exactly as
+/// one that never saw the refused step (the Python binding's refusals, which raise before the
+/// step, rely on the same: nothing is changed before the inputs are judged).
+#[test]
+fn a_refused_step_leaves_the_clock_and_the_reference_sample_as_they_were() {
+    let bad_steps: [(f64, V6, V6); 5] = [
+        (1e-3, V6::repeat(f64::NAN), V6::zeros()),
+        (1e-3, V6::zeros(), V6::repeat(f64::INFINITY)),
+        (f64::NAN, V6::zeros(), V6::zeros()),
+        (-1e-3, V6::zeros(), V6::zeros()),
+        (0.0, V6::zeros(), V6::zeros()),
+    ];
+    for (period, q, qd) in bad_steps {
+        let (mut refused, _) = warmed_up(limited(FaultTorque::HoldLast));
+        let mut clean = refused.clone();
+        let command = refused.step(period, &q, &qd);
+        assert!(command.status.is_faulted(), "period {period}, q {q:?}");
+        assert_eq!(refused.time().to_bits(), clean.time().to_bits());
+        assert_eq!(refused.desired(), clean.desired());
+        refused.reset();
+        clean.reset();
+        for k in 0..20 {
+            let t = 0.02 + k as f64 * 1e-3;
+            let q = clean.reference().sample(t).q * 0.99;
+            let qd = V6::repeat(0.01);
+            let a = refused.step(1e-3, &q, &qd);
+            let b = clean.step(1e-3, &q, &qd);
+            assert_eq!(a.status, b.status);
+            for j in 0..6 {
+                assert_eq!(a.torque[j].to_bits(), b.torque[j].to_bits(), "step {k}");
+            }
+            assert_eq!(refused.time().to_bits(), clean.time().to_bits());
+        }
+    }
+}

@@ -179,3 +179,55 @@ fn the_clock_sums_periods_without_f32_drift() {
     // The positive control: the plain sum has drifted by far more.
     assert!((f64::from(naive) - exact).abs() > 1e-4, "{naive}");
 }
+
+/// Finite numbers whose trajectory overflows are refused at construction (a typed error), so
+/// that no sample of a reference that was built is NaN or infinite.
+#[test]
+fn references_whose_samples_would_overflow_are_refused() {
+    let a = [[0.1; 3]; 6];
+    let tiny = FourierTrajectory::new(1e-310, V6::zeros(), a, a);
+    assert!(
+        matches!(tiny, Err(ConfigError::NotFinite { what, joint: Some(0) }) if what.contains("peak position")),
+        "{tiny:?}"
+    );
+    let huge = FourierTrajectory::new(0.5, V6::zeros(), [[1e200; 3]; 6], a);
+    assert!(
+        matches!(huge, Err(ConfigError::NotFinite { .. })),
+        "{huge:?}"
+    );
+    let fast = FourierTrajectory::new(1e300, V6::zeros(), [[1e10; 3]; 6], a);
+    assert!(
+        matches!(fast, Err(ConfigError::NotFinite { what, .. }) if what.contains("acceleration")),
+        "{fast:?}"
+    );
+    // Each peak finite, the offset plus the position amplitude not.
+    let far = FourierTrajectory::new(
+        1e-157,
+        V6::repeat(1.7e308),
+        [[1e150; 3]; 6],
+        [[1e150; 3]; 6],
+    );
+    assert!(
+        matches!(far, Err(ConfigError::NotFinite { what, .. }) if what.contains("peak position")),
+        "{far:?}"
+    );
+    assert!(FourierTrajectory::new(0.5, V6::repeat(1.7e308), a, a).is_ok());
+    // Large but representable is a trajectory, and its samples are finite.
+    let big = FourierTrajectory::new(1e-3, V6::zeros(), [[1e100; 3]; 6], a).unwrap();
+    let s = big.sample(123.0);
+    assert!(s.q.iter().chain(&s.qd).chain(&s.qdd).all(|x| x.is_finite()));
+
+    let across = QuinticMove::new(V6::repeat(-1e308), V6::repeat(1e308), 0.0, 1.0);
+    assert!(
+        matches!(across, Err(ConfigError::NotFinite { what, .. }) if what.contains("goal")),
+        "{across:?}"
+    );
+    let instant = QuinticMove::new(V6::zeros(), V6::repeat(1.0), 0.0, 1e-300);
+    assert!(
+        matches!(instant, Err(ConfigError::NotFinite { what, .. }) if what.contains("acceleration")),
+        "{instant:?}"
+    );
+    let ok = QuinticMove::new(V6::zeros(), V6::repeat(1.0), 0.0, 1e-3).unwrap();
+    let s = ok.sample(5e-4);
+    assert!(s.q.iter().chain(&s.qd).chain(&s.qdd).all(|x| x.is_finite()));
+}

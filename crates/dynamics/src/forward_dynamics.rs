@@ -10,13 +10,19 @@ use crate::model::Model;
 use crate::rnea::{body_wrenches, joint_torques_from_forces};
 use crate::{Real, Workspace};
 
-/// Why forward dynamics has no answer.
+/// Why a dynamics algorithm has no answer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DynamicsError {
     /// The mass matrix is not positive definite at this configuration (a physically
     /// inconsistent model, e.g. identified parameters with a negative inertia, or non-finite
     /// input).
     MassMatrixNotPositiveDefinite,
+    /// The result is NaN or infinite although every input was finite: a velocity,
+    /// acceleration or torque so large that the arithmetic overflowed `f64`/`f32`.
+    /// [`forward_dynamics`] returns it; the other algorithms return plain values (they are
+    /// the servo path, which never branches on its data), and a caller that takes numbers from
+    /// outside checks their results for it, as the Python bindings do.
+    NonFiniteResult,
 }
 
 impl core::fmt::Display for DynamicsError {
@@ -25,6 +31,10 @@ impl core::fmt::Display for DynamicsError {
             DynamicsError::MassMatrixNotPositiveDefinite => write!(
                 f,
                 "the mass matrix is not positive definite at this state: the model is not physically consistent or the state is not finite"
+            ),
+            DynamicsError::NonFiniteResult => write!(
+                f,
+                "the result is not finite although the inputs are: the state is so large that the arithmetic overflowed (expected velocities, accelerations and torques of a physical arm)"
             ),
         }
     }
@@ -60,7 +70,9 @@ pub fn forward_dynamics<T: Real, const N: usize>(
             if qdd.iter().all(|x| x.is_finite()) {
                 Ok(qdd)
             } else {
-                Err(DynamicsError::MassMatrixNotPositiveDefinite)
+                // The factorisation succeeded, so M is positive definite: the overflow is in
+                // the state or the torques.
+                Err(DynamicsError::NonFiniteResult)
             }
         }
         None => Err(DynamicsError::MassMatrixNotPositiveDefinite),

@@ -52,7 +52,9 @@ pub use inertia::BodyInertia;
 pub use inverse_dynamics::{friction_torque, inverse_dynamics};
 pub use kinematics::body_poses;
 pub use mass_matrix::mass_matrix;
-pub use model::{Drive, Joint, JointKind, JointLimits, Model, ModelError};
+pub use model::{
+    Drive, Joint, JointKind, JointLimits, MAX_GRAVITY, MAX_OFFSET, MAX_PARAMETER, Model, ModelError,
+};
 pub use parameters::{PARAMETER_NAMES, PARAMETERS_PER_LINK, Parameters, index as parameter_index};
 pub use regressor::{Regressor, regressor};
 pub use rnea::rnea;

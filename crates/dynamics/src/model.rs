@@ -147,6 +147,22 @@ fn turn_about_axis<T: Real>(r: &Matrix3<T>, kind: AxisKind) -> Option<T> {
     close.then(|| s.atan2(c))
 }
 
+/// The largest gravity magnitude a model takes [m/s²]: about 100 g, above any surface gravity
+/// in the solar system (the Sun's is 274 m/s²) and any test rig an arm is run in, so a larger
+/// value is a unit or input mistake; with it, gravity terms stay far from overflow.
+pub const MAX_GRAVITY: f64 = 1e3;
+
+/// The largest magnitude of a body or drive parameter (mass [kg], first moment [kg m],
+/// inertia [kg m²], armature [kg m²], Coulomb [N m] and viscous [N m s/rad] friction): a
+/// million times the links of the largest industrial arms (10³ kg, 10³ kg m²), so only unit
+/// mistakes and garbage exceed it, and products with any plausible velocity and acceleration
+/// stay far from floating-point overflow (in `f32` too).
+pub const MAX_PARAMETER: f64 = 1e9;
+
+/// The largest joint-origin offset [m] a model takes (1000 km): a larger one is garbage, and
+/// its products with velocities squared overflow sooner.
+pub const MAX_OFFSET: f64 = 1e6;
+
 /// Why a set of joints does not make a model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ModelError {
@@ -175,6 +191,23 @@ pub enum ModelError {
     },
     /// The gravity vector is not finite.
     NonFiniteGravity,
+    /// The gravity vector is longer than [`MAX_GRAVITY`].
+    GravityOutOfRange {
+        /// Its length [m/s²].
+        magnitude: f64,
+    },
+    /// A finite value of joint `joint` is larger in magnitude than its bound
+    /// ([`MAX_PARAMETER`] for body and drive parameters, [`MAX_OFFSET`] for the origin).
+    OutOfRange {
+        /// Index of the joint (0-based).
+        joint: usize,
+        /// Which value.
+        what: &'static str,
+        /// The value.
+        value: f64,
+        /// The largest magnitude allowed.
+        bound: f64,
+    },
 }
 
 impl core::fmt::Display for ModelError {
@@ -194,6 +227,19 @@ impl core::fmt::Display for ModelError {
                 "joint {joint}: armature, Coulomb and viscous friction must be >= 0"
             ),
             ModelError::NonFiniteGravity => write!(f, "gravity must be a finite 3-vector"),
+            ModelError::GravityOutOfRange { magnitude } => write!(
+                f,
+                "gravity of magnitude {magnitude:e} m/s² is beyond the bound of {MAX_GRAVITY:e} m/s² (about 100 g): expected a physical gravity vector in m/s²"
+            ),
+            ModelError::OutOfRange {
+                joint,
+                what,
+                value,
+                bound,
+            } => write!(
+                f,
+                "joint {joint}: {what} is {value:e}, beyond the bound of ±{bound:e} (SI units): expected the values of a physical arm"
+            ),
         }
     }
 }
@@ -214,13 +260,49 @@ pub struct Model<T: Real, const N: usize> {
     gravity: Vector3<T>,
 }
 
+/// Checks a gravity vector: finite and within [`MAX_GRAVITY`].
+fn check_gravity<T: Real>(gravity: &Vector3<T>) -> Result<(), ModelError> {
+    if !gravity.iter().all(|g| g.is_finite()) {
+        return Err(ModelError::NonFiniteGravity);
+    }
+    // Scaled by the largest entry, so that the squares cannot overflow and the error reports
+    // the true length of any finite vector.
+    let largest = gravity.iter().fold(T::zero(), |m, g| m.max(g.abs()));
+    let magnitude = if largest == T::zero() {
+        0.0
+    } else {
+        (largest * gravity.map(|g| g / largest).norm()).to_f64()
+    };
+    if magnitude > MAX_GRAVITY {
+        return Err(ModelError::GravityOutOfRange { magnitude });
+    }
+    Ok(())
+}
+
+/// The first of `values` beyond `bound` in magnitude, as an error of joint `joint`.
+fn check_bound<T: Real>(
+    joint: usize,
+    what: &'static str,
+    values: impl IntoIterator<Item = T>,
+    bound: f64,
+) -> Result<(), ModelError> {
+    match values.into_iter().find(|x| x.to_f64().abs() > bound) {
+        Some(x) => Err(ModelError::OutOfRange {
+            joint,
+            what,
+            value: x.to_f64(),
+            bound,
+        }),
+        None => Ok(()),
+    }
+}
+
 impl<T: Real, const N: usize> Model<T, N> {
     /// Builds a model from its joints (base to tip) and the gravity vector in the base frame
-    /// [m/s²], checking that every value is usable.
+    /// [m/s²], checking that every value is usable: finite, masses and drive parameters not
+    /// negative, and within the bounds [`MAX_GRAVITY`], [`MAX_PARAMETER`] and [`MAX_OFFSET`].
     pub fn new(joints: [Joint<T>; N], gravity: Vector3<T>) -> Result<Self, ModelError> {
-        if !gravity.iter().all(|g| g.is_finite()) {
-            return Err(ModelError::NonFiniteGravity);
-        }
+        check_gravity(&gravity)?;
         let tolerance = T::lit(1e3) * T::machine_epsilon();
         for (i, j) in joints.iter().enumerate() {
             let norm = j.axis.norm();
@@ -270,6 +352,31 @@ impl<T: Real, const N: usize> Model<T, N> {
             if d.armature < T::zero() || d.coulomb < T::zero() || d.viscous < T::zero() {
                 return Err(ModelError::NegativeDrive { joint: i });
             }
+            check_bound(
+                i,
+                "the joint origin",
+                j.translation.iter().copied(),
+                MAX_OFFSET,
+            )?;
+            check_bound(i, "the body mass", [b.mass], MAX_PARAMETER)?;
+            check_bound(
+                i,
+                "the body's first moment of mass",
+                b.first_moment.iter().copied(),
+                MAX_PARAMETER,
+            )?;
+            check_bound(
+                i,
+                "the body's inertia",
+                b.inertia.iter().copied(),
+                MAX_PARAMETER,
+            )?;
+            check_bound(
+                i,
+                "the drive's armature or friction",
+                [d.armature, d.coulomb, d.viscous],
+                MAX_PARAMETER,
+            )?;
             if j.limits.lower.is_nan_value() || j.limits.upper.is_nan_value() {
                 return Err(ModelError::NonFinite {
                     joint: i,
@@ -317,9 +424,7 @@ impl<T: Real, const N: usize> Model<T, N> {
 
     /// Replaces the gravity vector (zero gives the space-mode model).
     pub fn set_gravity(&mut self, gravity: Vector3<T>) -> Result<(), ModelError> {
-        if !gravity.iter().all(|g| g.is_finite()) {
-            return Err(ModelError::NonFiniteGravity);
-        }
+        check_gravity(&gravity)?;
         self.gravity = gravity;
         Ok(())
     }
@@ -338,8 +443,9 @@ impl<T: Real, const N: usize> Model<T, N> {
     }
 
     /// Writes a parameter vector back into the model. Any real parameter vector is accepted,
-    /// physically consistent or not (identification needs both), but it must be finite and
-    /// its masses, armatures and friction coefficients must not be negative.
+    /// physically consistent or not (identification needs both), but it must be finite,
+    /// within [`MAX_PARAMETER`], and its masses, armatures and friction coefficients must not
+    /// be negative. On an error the model is unchanged.
     pub fn set_parameters(&mut self, p: &Parameters<T, N>) -> Result<(), ModelError> {
         let mut joints = self.joints;
         for (i, j) in joints.iter_mut().enumerate() {

@@ -265,3 +265,75 @@ fn parameters_round_trip_through_the_model() {
         );
     }
 }
+
+/// Gravity and parameters beyond the model's bounds are refused by name, and leave the model
+/// as it was; the bounds themselves are accepted.
+#[test]
+fn values_beyond_the_bounds_are_refused_and_change_nothing() {
+    use zerog_dynamics::nalgebra::Vector3;
+    use zerog_dynamics::{MAX_GRAVITY, MAX_PARAMETER, ModelError};
+    let mut model = Model::<f64, 6>::default_robot();
+    let original = model.clone();
+    assert_eq!(
+        model.set_gravity(Vector3::new(0.0, 0.0, 1e308)),
+        Err(ModelError::GravityOutOfRange { magnitude: 1e308 })
+    );
+    assert!(matches!(
+        model.set_gravity(Vector3::new(1e200, 1e200, 0.0)),
+        Err(ModelError::GravityOutOfRange { .. })
+    ));
+    assert_eq!(model, original);
+    model
+        .set_gravity(Vector3::new(0.0, 0.0, -MAX_GRAVITY))
+        .unwrap();
+    model.set_gravity(*original.gravity()).unwrap();
+    for (k, what) in [
+        (0, "the body mass"),
+        (1, "the body's first moment of mass"),
+        (7, "the body's inertia"),
+        (10, "the drive's armature or friction"),
+        (12, "the drive's armature or friction"),
+    ] {
+        let mut p = model.parameters();
+        p.links[3][k] = 1e300;
+        assert_eq!(
+            model.set_parameters(&p),
+            Err(ModelError::OutOfRange {
+                joint: 3,
+                what,
+                value: 1e300,
+                bound: MAX_PARAMETER
+            })
+        );
+        assert_eq!(model, original);
+        p.links[3][k] = MAX_PARAMETER;
+        let mut at_bound = model.clone();
+        at_bound.set_parameters(&p).unwrap();
+    }
+    let message = ModelError::GravityOutOfRange { magnitude: 1e308 }.to_string();
+    assert!(
+        message.contains("1e308") && message.contains("1e3"),
+        "{message}"
+    );
+}
+
+/// Forward dynamics says when finite inputs overflow, apart from a mass matrix that is not
+/// positive definite.
+#[test]
+fn forward_dynamics_of_an_overflowing_state_is_a_non_finite_result() {
+    let model = Model::<f64, 6>::default_robot();
+    let mut ws = Workspace::new();
+    let q = SVector::from_element(0.3);
+    let huge = SVector::from_element(1e200);
+    let zero = SVector::zeros();
+    assert_eq!(
+        forward_dynamics(&model, &mut ws, &q, &huge, &zero),
+        Err(zerog_dynamics::DynamicsError::NonFiniteResult)
+    );
+    assert!(
+        rnea(&model, &mut ws, &q, &huge, &zero)
+            .iter()
+            .any(|x| !x.is_finite()),
+        "the servo-path algorithms return the overflow as it is; the checked callers refuse it"
+    );
+}
