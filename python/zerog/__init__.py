@@ -8,7 +8,7 @@ The numerical core is Rust (``zerog._native``); this package re-exports it with 
 Arrays are float64 numpy arrays of shape ``(dof,)`` for one state or ``(T, dof)`` for a batch
 of ``T`` states (computed without the GIL). Errors: ``TypeError`` for a wrong type or dtype,
 ``ValueError`` (or a zerog subclass of it) for a wrong shape or value, ``FileNotFoundError``
-for a missing file.
+for a missing file, ``MemoryError`` (with the size) for a result that does not fit in memory.
 """
 
 from . import _native
@@ -33,6 +33,7 @@ from ._native import (
     InternalError,
     Model,
     ModelError,
+    ModelInUseError,
     PdPlus,
     PredictionErrors,
     QuinticMove,
@@ -88,6 +89,7 @@ __all__ = [
     "JointStateLog",
     "Model",
     "ModelError",
+    "ModelInUseError",
     "PdPlus",
     "PredictionErrors",
     "QuinticMove",

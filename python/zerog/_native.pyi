@@ -16,7 +16,7 @@ _F64 = npt.NDArray[np.float64]
 __all__ = [
     "MAX_DOF", "MAX_HARMONICS", "PARAMETER_NAMES", "CascadedPdPlus", "ComputedTorque",
     "ConfigError", "Controller", "DynamicsError", "FourierTrajectory", "Hold", "InternalError",
-    "Model", "ModelError", "PdPlus", "QuinticMove", "RecordError", "RecordWriter", "Reference",
+    "Model", "ModelError", "ModelInUseError", "PdPlus", "QuinticMove", "RecordError", "RecordWriter", "Reference",
     "Status", "UrdfError", "VariableStructure", "read_csv", "read_record", "urdf_sha256",
     "write_csv", "write_record", "__version__",
     "DEFAULT_ROBOT_URDF", "ConsistentEstimate", "Estimate", "ExcitationDesign", "Experiment",
@@ -37,6 +37,10 @@ class ModelError(ValueError): ...
 class DynamicsError(ValueError): ...
 class RecordError(ValueError): ...
 class ConfigError(ValueError): ...
+class ModelInUseError(RuntimeError):
+    """A Model's gravity or parameters set while another thread is inside a call that holds
+    the model (building a controller or an identification from it)."""
+
 class InternalError(RuntimeError): ...
 
 @final
@@ -45,7 +49,18 @@ class Model:
 
     Every algorithm takes arrays of shape ``(dof,)`` (one state) or ``(T, dof)`` (a batch,
     computed without the GIL) and returns the result, or writes it into ``out`` (float64,
-    C-contiguous, of the result's shape) and returns ``out``.
+    C-contiguous, of the result's shape) and returns ``out``. Non-finite inputs raise
+    ``ValueError``; finite inputs so large that the result overflows raise ``DynamicsError``
+    (never a NaN answer); a result too large for memory raises ``MemoryError``.
+
+    Threads may share a model: a batch runs on a copy taken when it starts, so setting
+    ``gravity`` or ``parameters`` meanwhile works (and applies to later calls). A setter raises
+    ``ModelInUseError`` only while another thread is inside a call that holds the model
+    (building a controller or an identification from it).
+
+    ``gravity`` must be finite with ``|g| <= 1e3`` m/s²; every parameter finite with
+    ``|value| <= 1e9`` (SI units), masses, armatures and friction ``>= 0``: ``ModelError``
+    otherwise, naming the joint and the value, and the model is left unchanged.
     """
 
     @staticmethod

@@ -282,3 +282,33 @@ def test_last_parts_go_into_a_record(tmp_path):
     command = zerog.read_record(path).command
     np.testing.assert_array_equal(command.switching[-1], c.last_parts["switching"])
     assert not np.isnan(command.feedforward).any() and command.saturated.any()
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+@pytest.mark.parametrize(
+    "refused",
+    [
+        lambda c, k: c.step(k * 1e-3, Q0, np.zeros(N - 1)),
+        lambda c, k: c.step(k * 1e-3, "q", np.zeros(N)),
+        lambda c, k: c.step(k * 1e-3, np.zeros((2, N)), np.zeros(N)),
+        lambda c, k: c.step_period(1e-3, np.zeros(N + 1), np.zeros(N)),
+        lambda c, k: c.step_into(k * 1e-3, Q0, np.zeros(N), np.zeros(N, dtype=np.float32)),
+        lambda c, k: c.step_into(k * 1e-3, Q0, [1j] * N, np.zeros(N)),
+    ],
+)
+def test_a_refused_step_leaves_the_controller_exactly_as_it_was(name, refused):
+    seen, clean = CONTROLLERS[name](FOURIER), CONTROLLERS[name](FOURIER)
+    for k in range(30):
+        q, qd = measured(k)
+        if k in (0, 7, 8, 20):  # first step, twice in a row, later
+            with pytest.raises((ValueError, TypeError)):
+                refused(seen, k)
+        a, b = seen.step(k * 1e-3, q, qd), clean.step(k * 1e-3, q, qd)
+        assert a.tobytes() == b.tobytes(), f"step {k}"
+        assert seen.time == clean.time
+        assert [d.tobytes() for d in seen.desired] == [d.tobytes() for d in clean.desired]
+    # And the firmware's form.
+    with pytest.raises(ValueError):
+        seen.step_period(1e-3, np.zeros(N + 1), np.zeros(N))
+    q, qd = measured(30)
+    assert seen.step_period(1e-3, q, qd).tobytes() == clean.step_period(1e-3, q, qd).tobytes()

@@ -189,3 +189,152 @@ def test_errors_are_value_errors_and_exported():
     for e in (zerog.UrdfError, zerog.ModelError, zerog.DynamicsError, zerog.RecordError, zerog.ConfigError):
         assert issubclass(e, ValueError) and e.__module__ == "zerog"
     assert issubclass(zerog.InternalError, RuntimeError)
+
+
+SLIDER = """<robot name="slider">
+  <link name="base"/>
+  <link name="arm"><inertial><mass value="3"/><origin xyz="0.2 0 0"/>
+    <inertia ixx="0.01" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="carriage"><inertial><mass value="2"/><origin xyz="0.1 0 0"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" velocity="3" effort="50"/></joint>
+  <joint name="slide" type="prismatic"><parent link="arm"/><child link="carriage"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" velocity="1" effort="100"/></joint>
+</robot>"""
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda m: m.rnea(Q, np.full(N, 1e200), QDD),
+        lambda m: m.rnea(Q, QD, np.full(N, 1e308)),
+        lambda m: m.inverse_dynamics(Q, np.full(N, 1e200), QDD),
+        lambda m: m.coriolis_matrix(Q, np.full(N, 1e200)),
+        lambda m: m.forward_dynamics(Q, np.full(N, 1e200), np.zeros(N)),
+        lambda m: m.forward_dynamics(Q, QD, np.full(N, 1e308)),
+        lambda m: m.regressor(Q, np.full(N, 1e200), QDD),
+        lambda m: m.regressor(Q, QD, np.full(N, 1e308)),
+        lambda m: m.kinetic_energy(Q, np.full(N, 1e200)),
+    ],
+)
+def test_finite_inputs_that_overflow_are_a_dynamics_error_not_nan(call):
+    with pytest.raises(zerog.DynamicsError, match="the result is not finite although the inputs are"):
+        call(KR210)
+
+
+def test_overflow_in_a_batch_names_the_state_and_position_only_algorithms_check_too():
+    qd = np.zeros((4, N))
+    qd[2, 1] = 1e200
+    with pytest.raises(zerog.DynamicsError, match=r"^rnea, state 2: the result is not finite"):
+        KR210.rnea(np.zeros((4, N)), qd, np.zeros((4, N)))
+    # A prismatic joint's position enters M, G and the potential energy squared or linearly.
+    slider = zerog.Model.from_urdf_string(SLIDER)
+    far = np.array([0.3, 1e200])
+    with pytest.raises(zerog.DynamicsError, match="^mass_matrix: the result is not finite"):
+        slider.mass_matrix(far)
+    with pytest.raises(zerog.DynamicsError, match="^gravity_torque: the result is not finite"):
+        slider.gravity_torque(np.array([0.3, 1e308]))
+    with pytest.raises(zerog.DynamicsError, match="^potential_energy: the result is not finite"):
+        slider.potential_energy(np.array([0.3, 1e308]))
+    # Large but not overflowing is an answer.
+    assert np.isfinite(KR210.rnea(Q, np.full(N, 1e100), QDD)).all()
+
+
+def test_gravity_and_parameters_beyond_their_bounds_are_refused_and_change_nothing():
+    m = KR210.copy()
+    for g in ([0, 0, 1e308], [0, 0, -1001.0], [800.0, 800.0, 0.0]):
+        with pytest.raises(zerog.ModelError, match=r"gravity: gravity of magnitude .* beyond the bound of 1e3 m/s²"):
+            m.gravity = g
+    np.testing.assert_array_equal(m.gravity, [0.0, 0.0, -9.81])
+    m.gravity = [0.0, 0.0, -1000.0]  # the bound itself is allowed
+    p = KR210.parameters
+    for k, what in ((0, "the body mass"), (2, "the body's first moment of mass"), (6, "the body's inertia"), (12, "the drive's armature or friction")):
+        bad = p.copy()
+        bad[13 + k] = 1e300 if k != 2 else -1e300
+        with pytest.raises(zerog.ModelError, match=rf"parameters: joint 1: {what} is -?1e300, beyond the bound of ±1e9"):
+            m.parameters = bad
+    np.testing.assert_array_equal(m.parameters, p)
+    with pytest.raises(ValueError, match="beyond the bound"):  # UrdfError: the loader's
+        zerog.Model.from_urdf_string(TWO_LINK.replace('<mass value="2"/>', '<mass value="1e300"/>'))
+
+
+def test_a_huge_batch_is_a_memory_error_with_the_size(tmp_path):
+    # In a child with its address space capped, so that the 3.7 GB result cannot be had.
+    import subprocess
+    import sys
+
+    code = """
+import resource, numpy as np, zerog
+resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
+m = zerog.Model.default_robot()
+q = np.zeros((1_000_000, 6))
+try:
+    m.regressor(q, q, q)
+except MemoryError as e:
+    print("MemoryError:", e)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "MemoryError: regressor (a result of shape (1000000, 6, 78)): cannot allocate 3744000000 bytes" in out.stdout
+
+
+def test_a_setter_works_while_another_thread_runs_a_batch_on_the_model():
+    import threading
+
+    m = KR210.copy()
+    q = np.tile(Q, (20_000, 1))
+    ground = KR210.gravity_torque(Q)
+    space = np.zeros(N)
+    errors, batches = [], []
+
+    def run():
+        try:
+            for _ in range(20):
+                batches.append(m.gravity_torque(q))
+        except Exception as e:  # the assertion below names it
+            errors.append(e)
+
+    t = threading.Thread(target=run)
+    t.start()
+    for k in range(2000):
+        m.gravity = [0.0, 0.0, 0.0] if k % 2 else [0.0, 0.0, -9.81]
+    t.join()
+    assert not errors, errors
+    # Each batch saw one gravity from start to end: its copy of the model.
+    for b in batches:
+        assert np.allclose(b, ground, atol=1e-9).all() or np.allclose(b, space, atol=1e-9).all()
+
+
+def test_a_setter_while_another_thread_holds_the_model_is_a_model_in_use_error():
+    import threading
+
+    m = KR210.copy()
+    holding, release = threading.Event(), threading.Event()
+
+    class SlowGains:
+        """Converted while the controller's constructor holds the model."""
+
+        def __array__(self, dtype=None, copy=None):
+            holding.set()
+            release.wait(10)
+            return np.full(N, 100.0)
+
+    built = []
+    t = threading.Thread(target=lambda: built.append(zerog.PdPlus(m, zerog.Hold(Q), SlowGains(), 10.0)))
+    t.start()
+    assert holding.wait(10)
+    with pytest.raises(zerog.ModelInUseError, match="Model.gravity: the model is in use by another thread"):
+        m.gravity = [0.0, 0.0, 0.0]
+    release.set()
+    t.join()
+    assert built and issubclass(zerog.ModelInUseError, RuntimeError)
+    m.gravity = [0.0, 0.0, 0.0]  # free again
+    # A call converting its argument does not hold the model: the conversion may set it.
+
+    class SettingInput:
+        def __array__(self, dtype=None, copy=None):
+            m.gravity = [0.0, 0.0, -9.81]
+            return np.asarray(Q)
+
+    np.testing.assert_allclose(m.gravity_torque(SettingInput()), KR210.gravity_torque(Q), rtol=1e-12)

@@ -68,7 +68,9 @@ fn write_row_major<const R: usize, const C: usize>(out: &mut [f64], m: &SMatrix<
 }
 
 /// Evaluates `algorithm` for every state: `inputs[k]` holds argument `k` of every state,
-/// state after state (`N` values each); `out` receives the results state after state.
+/// state after state (`N` values each); `out` receives the results state after state. The
+/// first state whose result is not finite (finite inputs that overflow) or has none (forward
+/// dynamics) is an error; `out` then holds the states before it and garbage from it on.
 pub(crate) fn evaluate<const N: usize>(
     model: &Model<f64, N>,
     algorithm: Algorithm,
@@ -115,6 +117,15 @@ pub(crate) fn evaluate<const N: usize>(
             }
             Algorithm::KineticEnergy => o[0] = kinetic_energy(model, &mut ws, &arg(0), &arg(1)),
             Algorithm::PotentialEnergy => o[0] = potential_energy(model, &mut ws, &arg(0)),
+        }
+        // The algorithms return plain numbers (they are the servo path, which never branches
+        // on its data); finite inputs so large that the arithmetic overflows give NaN or inf,
+        // which a caller from outside must not get as an answer.
+        if !o.iter().all(|x| x.is_finite()) {
+            return Err(StateError {
+                state: s,
+                error: DynamicsError::NonFiniteResult,
+            });
         }
     }
     Ok(())

@@ -6,14 +6,18 @@
 
 use std::borrow::Cow;
 
-use numpy::npyffi::{_PyArray_GET_ITEM_DATA, NPY_ARRAY_WRITEABLE};
+use std::ffi::c_int;
+
+use numpy::npyffi::{self, _PyArray_GET_ITEM_DATA, NPY_ARRAY_WRITEABLE, PY_ARRAY_API, npy_intp};
 use numpy::{
-    IxDyn, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+    PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyAny;
+
+use crate::errors::{checked_bytes, checked_elements, memory_error, try_with_capacity};
 
 /// A shape as Python prints it: `(6,)`, `(100, 6)`.
 pub(crate) fn shape_str(shape: &[usize]) -> String {
@@ -216,11 +220,64 @@ pub(crate) fn output<'py>(
     Ok(array.clone())
 }
 
-/// A new float64 array of `shape`, every element to be written by the caller.
-pub(crate) fn new_output<'py>(py: Python<'py>, shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
-    // SAFETY: uninitialised float64 memory is only exposed after the caller wrote all of it
-    // (or the array is dropped on error without being returned).
-    unsafe { PyArrayDyn::<f64>::new(py, IxDyn(shape), false) }
+/// The most elements any array may have: numpy's sizes are `isize`, and the bytes must fit
+/// an allocation.
+const MAX_BYTES: usize = isize::MAX as usize;
+
+/// A new float64 array of `shape` for `what`'s result, every element to be written by the
+/// caller; `MemoryError` with the bytes asked for when they overflow or numpy cannot get them
+/// (rust-numpy's own constructor panics on numpy's null: "PyObject pointer is null").
+pub(crate) fn new_output<'py>(
+    py: Python<'py>,
+    what: &str,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let elements = checked_elements(what, shape)?;
+    let bytes = checked_bytes(what, elements, size_of::<f64>())?;
+    debug_assert!(bytes <= MAX_BYTES);
+    let mut dims: Vec<npy_intp> = shape.iter().map(|&d| d as npy_intp).collect();
+    let ndim = c_int::try_from(dims.len()).map_err(|_| {
+        PyValueError::new_err(format!("{what}: {} dimensions is too many", dims.len()))
+    })?;
+    // SAFETY: the arguments are what rust-numpy's `PyArray::new` passes (type object, a new
+    // reference to the float64 descriptor, which the call steals, `dims` alive for the call,
+    // no strides, data or base object); the GIL is held. Uninitialised float64 memory is only
+    // exposed after the caller wrote all of it (or the array is dropped on error).
+    let ptr = unsafe {
+        PY_ARRAY_API.PyArray_NewFromDescr(
+            py,
+            npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type),
+            numpy::dtype::<f64>(py).into_dtype_ptr(),
+            ndim,
+            dims.as_mut_ptr(),
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            0,
+            std::ptr::null_mut(),
+        )
+    };
+    if ptr.is_null() {
+        // numpy set MemoryError (or, for a shape it refuses, ValueError): ours says the size.
+        let cause = PyErr::take(py);
+        return Err(match cause {
+            Some(e) if !e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) => e,
+            _ => memory_error(
+                &format!("{what} (a result of shape {})", shape_str(shape)),
+                Some(bytes),
+            ),
+        });
+    }
+    // SAFETY: a non-null new reference to a float64 ndarray, just made.
+    Ok(unsafe { Bound::from_owned_ptr(py, ptr).cast_into_unchecked() })
+}
+
+/// A copy of `input`'s values that may outlive the GIL; `MemoryError` instead of the abort
+/// that `to_vec` gives when the memory is not there.
+pub(crate) fn owned_copy(input: &Input<'_>) -> PyResult<Vec<f64>> {
+    let values = input.values();
+    let mut v = try_with_capacity(&format!("{} (a copy)", input.name), values.len())?;
+    v.extend_from_slice(values);
+    Ok(v)
 }
 
 /// The values of an array this call owns or was handed as `out=`, for writing.

@@ -423,13 +423,14 @@ impl PyController {
         period
     }
 
-    fn step_checked(
-        &mut self,
-        period: f64,
+    /// `q` and `qd` checked (shape `(dof,)`, real numbers) and copied, before the step
+    /// changes anything: a refused step leaves the controller, its clock included, exactly as
+    /// it was.
+    fn measurements(
+        &self,
         q: &Bound<'_, PyAny>,
         qd: &Bound<'_, PyAny>,
-        out: &mut [f64],
-    ) -> PyResult<()> {
+    ) -> PyResult<[[f64; MAX_DOF]; 2]> {
         let dof = self.dof;
         let (q, qd) = (input(q, "q")?, input(qd, "qd")?);
         for x in [&q, &qd] {
@@ -445,17 +446,24 @@ impl PyController {
         let mut copies = [[0.0; MAX_DOF]; 2];
         copies[0][..dof].copy_from_slice(q.values());
         copies[1][..dof].copy_from_slice(qd.values());
+        Ok(copies)
+    }
+
+    /// The servo step on measurements already checked; it cannot be refused.
+    fn step_measured(&mut self, period: f64, measured: &[[f64; MAX_DOF]; 2], out: &mut [f64]) {
+        let dof = self.dof;
         self.status = self
             .inner
-            .step(period, &copies[0][..dof], &copies[1][..dof], out);
-        Ok(())
+            .step(period, &measured[0][..dof], &measured[1][..dof], out);
     }
 }
 
 #[pymethods]
 impl PyController {
     /// One servo step at time `t` [s] with measured `q`, `qd`: the torque, shape (dof,).
-    /// Never raises for NaN or a time that goes back: that is a fault in `status`.
+    /// Never raises for NaN or a time that goes back: that is a fault in `status`. A step
+    /// refused with an exception (a wrong shape, not numbers, a bad `out`) changes nothing:
+    /// the controller, its clock included, is as before the call.
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -464,9 +472,10 @@ impl PyController {
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard(|| {
+            let measured = self.measurements(q, qd)?;
             let mut tau = [0.0; MAX_DOF];
             let period = self.period_to(t);
-            self.step_checked(period, q, qd, &mut tau[..self.dof])?;
+            self.step_measured(period, &measured, &mut tau[..self.dof]);
             Ok(PyArray1::from_slice(py, &tau[..self.dof]))
         })
     }
@@ -481,9 +490,10 @@ impl PyController {
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let target = output(out, &[self.dof])?;
+            let measured = self.measurements(q, qd)?;
             let mut tau = [0.0; MAX_DOF];
             let period = self.period_to(t);
-            self.step_checked(period, q, qd, &mut tau[..self.dof])?;
+            self.step_measured(period, &measured, &mut tau[..self.dof]);
             // SAFETY: float64, C-contiguous, checked by `output`; q and qd were copied.
             unsafe { crate::arrays::values_mut(&target) }.copy_from_slice(&tau[..self.dof]);
             Ok(target.into_any())
@@ -500,9 +510,10 @@ impl PyController {
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard(|| {
+            let measured = self.measurements(q, qd)?;
             let mut tau = [0.0; MAX_DOF];
             self.previous_time = Some(self.inner.time() + period);
-            self.step_checked(period, q, qd, &mut tau[..self.dof])?;
+            self.step_measured(period, &measured, &mut tau[..self.dof]);
             Ok(PyArray1::from_slice(py, &tau[..self.dof]))
         })
     }

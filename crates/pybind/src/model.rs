@@ -15,9 +15,11 @@ use zerog_dynamics::{
 use zerog_record::urdf_sha256;
 
 use crate::algorithms::Algorithm;
-use crate::arrays::{Input, States, input, new_output, output, shape_str, states, values_mut};
+use crate::arrays::{
+    Input, States, input, new_output, output, owned_copy, shape_str, states, values_mut,
+};
 use crate::dispatch::{AnyModel, MAX_DOF, compile};
-use crate::errors::{UrdfError, dynamics_error, guard, load_error, model_error};
+use crate::errors::{ModelInUseError, UrdfError, dynamics_error, guard, load_error, model_error};
 
 /// What a model knows about its chain besides the numbers the algorithms use.
 pub(crate) struct ChainInfo {
@@ -33,6 +35,12 @@ pub(crate) struct ChainInfo {
 }
 
 /// A serial arm: an immutable chain with settable gravity and parameters.
+///
+/// Threads may share a model. A batch (arguments of shape `(T, dof)`) runs without the GIL on
+/// a copy of the model taken when it starts, so setting `gravity` or `parameters` from another
+/// thread meanwhile works and applies to later calls. A setter raises `ModelInUseError` only
+/// while another thread is inside a call that keeps the model itself (building a controller or
+/// an identification from it): set it after that call, or change a copy.
 #[pyclass(module = "zerog", name = "Model")]
 pub struct PyModel {
     pub(crate) inner: Box<dyn AnyModel>,
@@ -74,16 +82,22 @@ impl PyModel {
     }
 
     /// The checks and the loop shared by every algorithm method: `K` arguments of shape
-    /// `(dof,)` or `(T, dof)`, finite; the result in `out` or a new array. One state runs with
-    /// the GIL held (it takes less time than releasing it); a batch runs without it.
+    /// `(dof,)` or `(T, dof)`, finite; the result in `out` or a new array, every value finite
+    /// (an overflow is a DynamicsError). One state runs with the GIL held (it takes less time
+    /// than releasing it); a batch runs without it, on a copy of the model, so that another
+    /// thread may set gravity or parameters meanwhile (the batch uses the model as it was when
+    /// it started).
+    ///
+    /// The model is borrowed only while Rust code runs with the GIL held, never while Python
+    /// code (a conversion) may run, so a setter on another thread never finds it borrowed.
     fn run<'py, const K: usize>(
-        &self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         algorithm: Algorithm,
         args: [(&Bound<'py, PyAny>, &'static str); K],
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let dof = self.inner.dof();
+        let py = slf.py();
+        let dof = borrow(slf, algorithm.name())?.inner.dof();
         let mut converted: [Option<Input<'py>>; K] = [const { None }; K];
         for (slot, (obj, name)) in converted.iter_mut().zip(args) {
             *slot = Some(input(obj, name)?);
@@ -96,7 +110,7 @@ impl PyModel {
         let shape = states.output_shape(&algorithm.output_shape(dof));
         let result = match out {
             Some(o) => output(o, &shape)?,
-            None => new_output(py, &shape),
+            None => new_output(py, algorithm.name(), &shape)?,
         };
         let evaluated = match states {
             States::One => {
@@ -106,16 +120,21 @@ impl PyModel {
                     copy[..dof].copy_from_slice(i.values());
                 }
                 let slices: [&[f64]; K] = std::array::from_fn(|k| &copies[k][..dof]);
+                let model = borrow(slf, algorithm.name())?;
                 // SAFETY: the inputs were copied above; `result` is float64 and C-contiguous.
-                self.inner
+                model
+                    .inner
                     .evaluate(algorithm, &slices, unsafe { values_mut(&result) })
             }
             States::Batch(_) => {
                 // Owned copies: without the GIL, other Python threads may touch the arrays.
-                let copies: [Vec<f64>; K] = std::array::from_fn(|k| inputs[k].values().to_vec());
+                let mut copies: [Vec<f64>; K] = [const { Vec::new() }; K];
+                for (copy, i) in copies.iter_mut().zip(&inputs) {
+                    *copy = owned_copy(i)?;
+                }
+                let model = borrow(slf, algorithm.name())?.inner.clone_box();
                 // SAFETY: the inputs were copied above; `result` is float64 and C-contiguous.
                 let target = unsafe { values_mut(&result) };
-                let model = &*self.inner;
                 py.detach(|| {
                     let slices: [&[f64]; K] = std::array::from_fn(|k| copies[k].as_slice());
                     model.evaluate(algorithm, &slices, target)
@@ -148,6 +167,26 @@ impl PyModel {
             .collect();
         PyArray1::from_vec(py, v)
     }
+}
+
+/// The model for reading; `ModelInUseError` if another thread is changing it (only possible
+/// without the GIL: the setters hold it).
+fn borrow<'py>(slf: &Bound<'py, PyModel>, what: &str) -> PyResult<PyRef<'py, PyModel>> {
+    slf.try_borrow().map_err(|_| {
+        ModelInUseError::new_err(format!(
+            "Model.{what}: the model is being changed by another thread; call it when the change is done"
+        ))
+    })
+}
+
+/// The model for changing; `ModelInUseError` if another thread holds it (a controller or an
+/// identification being built from it), instead of pyo3's bare "Already borrowed".
+fn borrow_mut<'py>(slf: &Bound<'py, PyModel>, what: &str) -> PyResult<PyRefMut<'py, PyModel>> {
+    slf.try_borrow_mut().map_err(|_| {
+        ModelInUseError::new_err(format!(
+            "Model.{what}: the model is in use by another thread (a call that holds it is running); set it when that call is done, or set it on a copy (Model.copy()) and use the copy"
+        ))
+    })
 }
 
 #[pymethods]
@@ -246,8 +285,10 @@ impl PyModel {
         PyArray1::from_slice(py, &self.inner.gravity())
     }
 
+    /// Setting it checks the value (finite, |g| ≤ 1e3 m/s², ModelError otherwise); a batch
+    /// running on another thread keeps the gravity it started with.
     #[setter]
-    fn set_gravity(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_gravity(slf: &Bound<'_, Self>, value: &Bound<'_, PyAny>) -> PyResult<()> {
         guard(|| {
             let g = input(value, "gravity")?;
             if g.shape() != [3] {
@@ -258,8 +299,10 @@ impl PyModel {
             }
             g.check_finite()?;
             let v = g.values();
-            self.inner
-                .set_gravity([v[0], v[1], v[2]])
+            let v = [v[0], v[1], v[2]];
+            borrow_mut(slf, "gravity")?
+                .inner
+                .set_gravity(v)
                 .map_err(|e| model_error("gravity", e))
         })
     }
@@ -271,10 +314,13 @@ impl PyModel {
         PyArray1::from_vec(py, self.inner.parameters())
     }
 
+    /// Setting it checks the values (finite, |value| ≤ 1e9 in SI units, masses, armatures
+    /// and friction ≥ 0; ModelError naming the joint and value otherwise) and leaves the model
+    /// unchanged on an error.
     #[setter]
-    fn set_parameters(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_parameters(slf: &Bound<'_, Self>, value: &Bound<'_, PyAny>) -> PyResult<()> {
         guard(|| {
-            let dof = self.inner.dof();
+            let dof = borrow(slf, "parameters")?.inner.dof();
             let n = PARAMETERS_PER_LINK * dof;
             let p = input(value, "parameters")?;
             let shape = p.shape();
@@ -286,7 +332,8 @@ impl PyModel {
             }
             p.check_finite()?;
             let values = p.values().to_vec();
-            self.inner
+            borrow_mut(slf, "parameters")?
+                .inner
                 .set_parameters(&values)
                 .map_err(|e| model_error("parameters", e))
         })
@@ -327,15 +374,15 @@ impl PyModel {
     /// `M(q) q̈ + C(q, q̇) q̇ + G(q)` (armature in M, no friction).
     #[pyo3(signature = (q, qd, qdd, *, out=None))]
     fn rnea<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
-            self.run(
-                q.py(),
+            Self::run(
+                slf,
                 Algorithm::Rnea,
                 [(q, "q"), (qd, "qd"), (qdd, "qdd")],
                 out,
@@ -346,116 +393,102 @@ impl PyModel {
     /// Equation (1): `rnea` plus friction `fc sign(q̇) + fv q̇`.
     #[pyo3(signature = (q, qd, qdd, *, out=None))]
     fn inverse_dynamics<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let args = [(q, "q"), (qd, "qd"), (qdd, "qdd")];
-        guard(|| self.run(q.py(), Algorithm::InverseDynamics, args, out))
+        guard(|| Self::run(slf, Algorithm::InverseDynamics, args, out))
     }
 
     /// `G(q)`.
     #[pyo3(signature = (q, *, out=None))]
     fn gravity_torque<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        guard(|| self.run(q.py(), Algorithm::GravityTorque, [(q, "q")], out))
+        guard(|| Self::run(slf, Algorithm::GravityTorque, [(q, "q")], out))
     }
 
     /// `M(q)`, armature on the diagonal: shape (dof, dof).
     #[pyo3(signature = (q, *, out=None))]
     fn mass_matrix<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        guard(|| self.run(q.py(), Algorithm::MassMatrix, [(q, "q")], out))
+        guard(|| Self::run(slf, Algorithm::MassMatrix, [(q, "q")], out))
     }
 
     /// The Christoffel-consistent `C(q, q̇)` (`Ṁ − 2C` skew): shape (dof, dof).
     #[pyo3(signature = (q, qd, *, out=None))]
     fn coriolis_matrix<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        guard(|| {
-            self.run(
-                q.py(),
-                Algorithm::CoriolisMatrix,
-                [(q, "q"), (qd, "qd")],
-                out,
-            )
-        })
+        guard(|| Self::run(slf, Algorithm::CoriolisMatrix, [(q, "q"), (qd, "qd")], out))
     }
 
     /// `q̈ = M⁻¹ (τ − C q̇ − G)` (no friction); DynamicsError where M is not positive definite.
     #[pyo3(signature = (q, qd, tau, *, out=None))]
     fn forward_dynamics<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let args = [(q, "q"), (qd, "qd"), (tau, "tau")];
-        guard(|| self.run(q.py(), Algorithm::ForwardDynamics, args, out))
+        guard(|| Self::run(slf, Algorithm::ForwardDynamics, args, out))
     }
 
     /// `Y(q, q̇, q̈)` with `Y @ parameters == inverse_dynamics(q, q̇, q̈)`: shape (dof, 13·dof).
     #[pyo3(signature = (q, qd, qdd, *, out=None))]
     fn regressor<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let args = [(q, "q"), (qd, "qd"), (qdd, "qdd")];
-        guard(|| self.run(q.py(), Algorithm::Regressor, args, out))
+        guard(|| Self::run(slf, Algorithm::Regressor, args, out))
     }
 
     /// `fc sign(q̇) + fv q̇` with `sign(0) = 0`.
     #[pyo3(signature = (qd, *, out=None))]
     fn friction_torque<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         qd: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        guard(|| self.run(qd.py(), Algorithm::FrictionTorque, [(qd, "qd")], out))
+        guard(|| Self::run(slf, Algorithm::FrictionTorque, [(qd, "qd")], out))
     }
 
     /// `½ q̇ᵀ M(q) q̇` [J]: a float for one state, shape (T,) for a batch.
     #[pyo3(signature = (q, qd, *, out=None))]
     fn kinetic_energy<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        guard(|| {
-            self.run(
-                q.py(),
-                Algorithm::KineticEnergy,
-                [(q, "q"), (qd, "qd")],
-                out,
-            )
-        })
+        guard(|| Self::run(slf, Algorithm::KineticEnergy, [(q, "q"), (qd, "qd")], out))
     }
 
     /// Potential energy in the model's gravity [J], zero at the base origin.
     #[pyo3(signature = (q, *, out=None))]
     fn potential_energy<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        guard(|| self.run(q.py(), Algorithm::PotentialEnergy, [(q, "q")], out))
+        guard(|| Self::run(slf, Algorithm::PotentialEnergy, [(q, "q")], out))
     }
 
     /// A copy with gravity zero (the space-mode model).

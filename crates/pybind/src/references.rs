@@ -2,7 +2,6 @@
 //! kept as its numbers (any joint count) and compiled for the controller's joint count when a
 //! controller is built; `sample(t)` evaluates it the way the controller will.
 
-use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -12,7 +11,7 @@ use zerog_controllers::{
 };
 use zerog_dynamics::nalgebra::SVector;
 
-use crate::arrays::{input, shape_str};
+use crate::arrays::{input, new_output, shape_str, values_mut};
 use crate::dispatch::{MAX_DOF, with_dof};
 use crate::errors::{ConfigError, guard};
 
@@ -124,9 +123,9 @@ pub(crate) fn config_error(e: RustConfigError) -> PyErr {
 /// A `(dof,)` vector argument.
 pub(crate) fn vector(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<f64>> {
     let a = input(obj, name)?;
-    if a.shape().len() != 1 || a.shape()[0] == 0 {
+    if a.shape().len() != 1 || !(1..=MAX_DOF).contains(&a.shape()[0]) {
         return Err(PyValueError::new_err(format!(
-            "{name}: expected shape (dof,), got {}",
+            "{name}: expected shape (dof,) with 1 <= dof <= {MAX_DOF}, got {}",
             shape_str(a.shape())
         )));
     }
@@ -178,39 +177,49 @@ impl PyReference {
         guard(|| {
             let times = input(t, "t")?;
             times.check_finite()?;
-            let batch = match times.shape() {
-                [] => false,
-                [_] => true,
+            match times.shape() {
+                [] | [_] => {}
                 s => {
                     return Err(PyValueError::new_err(format!(
                         "t: expected a time or shape (T,), got {}",
                         shape_str(s)
                     )));
                 }
-            };
+            }
             let dof = self.spec.dof();
-            let mut out = [Vec::new(), Vec::new(), Vec::new()];
-            with_dof!(dof, N => {
-                let r = self.spec.compile::<N>().map_err(config_error)?;
-                for &t in times.values() {
-                    let s = r.sample(t);
-                    out[0].extend_from_slice(s.q.as_slice());
-                    out[1].extend_from_slice(s.qd.as_slice());
-                    out[2].extend_from_slice(s.qdd.as_slice());
-                }
-            }, _ => unreachable!("validated at construction"));
-            let arrays = out.map(|v| -> PyResult<Bound<'py, PyAny>> {
-                if batch {
-                    let rows: Vec<Vec<f64>> = v.chunks(dof).map(<[f64]>::to_vec).collect();
-                    Ok(PyArray2::from_vec2(py, &rows)
-                        .map_err(|e| PyValueError::new_err(e.to_string()))?
-                        .into_any())
-                } else {
-                    Ok(PyArray1::from_vec(py, v).into_any())
-                }
-            });
-            let [q, qd, qdd] = arrays;
-            PyTuple::new(py, [q?, qd?, qdd?])
+            let shape = match times.shape() {
+                [t] => vec![*t, dof],
+                _ => vec![dof],
+            };
+            let arrays = [
+                new_output(py, "sample (q_d)", &shape)?,
+                new_output(py, "sample (qd_d)", &shape)?,
+                new_output(py, "sample (qdd_d)", &shape)?,
+            ];
+            {
+                // SAFETY: three new float64 C-contiguous arrays, no other view of them alive;
+                // `times` is another array, read before any Python code can run.
+                let [q, qd, qdd] = arrays.each_ref().map(|a| unsafe { values_mut(a) });
+                with_dof!(dof, N => {
+                    let r = self.spec.compile::<N>().map_err(config_error)?;
+                    for (k, &t) in times.values().iter().enumerate() {
+                        let s = r.sample(t);
+                        // The constructors bound every sample; only the phase `w_f t` of a
+                        // time near the largest float can still overflow.
+                        if !s.q.iter().chain(&s.qd).chain(&s.qdd).all(|x| x.is_finite()) {
+                            return Err(PyValueError::new_err(format!(
+                                "t{} is {t}: the reference is not finite there (the phase overflows): expected a time within the float range divided by the frequency",
+                                if shape.len() == 2 { format!("[{k}]") } else { String::new() }
+                            )));
+                        }
+                        let at = k * dof..(k + 1) * dof;
+                        q[at.clone()].copy_from_slice(s.q.as_slice());
+                        qd[at.clone()].copy_from_slice(s.qd.as_slice());
+                        qdd[at].copy_from_slice(s.qdd.as_slice());
+                    }
+                }, _ => unreachable!("validated at construction"));
+            }
+            PyTuple::new(py, arrays)
         })
     }
 
