@@ -210,7 +210,7 @@ SLIDER = """<robot name="slider">
         lambda m: m.rnea(Q, np.full(N, 1e200), QDD),
         lambda m: m.rnea(Q, QD, np.full(N, 1e308)),
         lambda m: m.inverse_dynamics(Q, np.full(N, 1e200), QDD),
-        lambda m: m.coriolis_matrix(Q, np.full(N, 1e200)),
+        lambda m: m.coriolis_matrix(Q, np.full(N, 1e308)),  # C is linear in qd: 1e200 has an answer
         lambda m: m.forward_dynamics(Q, np.full(N, 1e200), np.zeros(N)),
         lambda m: m.forward_dynamics(Q, QD, np.full(N, 1e308)),
         lambda m: m.regressor(Q, np.full(N, 1e200), QDD),
@@ -297,13 +297,16 @@ def test_a_setter_works_while_another_thread_runs_a_batch_on_the_model():
 
     t = threading.Thread(target=run)
     t.start()
-    for k in range(2000):
-        m.gravity = [0.0, 0.0, 0.0] if k % 2 else [0.0, 0.0, -9.81]
+    sets = 0
+    while t.is_alive():  # set it for as long as the batches run
+        m.gravity = [0.0, 0.0, 0.0] if sets % 2 else [0.0, 0.0, -9.81]
+        sets += 1
     t.join()
+    assert sets > 20 and len(batches) == 20
     assert not errors, errors
     # Each batch saw one gravity from start to end: its copy of the model.
     for b in batches:
-        assert np.allclose(b, ground, atol=1e-9).all() or np.allclose(b, space, atol=1e-9).all()
+        assert np.allclose(b, ground, atol=1e-9) or np.allclose(b, space, atol=1e-9)
 
 
 def test_a_setter_while_another_thread_holds_the_model_is_a_model_in_use_error():
