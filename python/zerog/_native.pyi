@@ -350,8 +350,33 @@ class ConsistentEstimate:
     def relative_gap(self) -> float: ...
 
 @final
+class IdentifyWarning:
+    """A named warning on an ``Identification`` or ``PredictionErrors``.
+
+    ``code`` is stable: ``"ill_conditioned"``, ``"few_samples_per_parameter"``, ``"poor_fit"``,
+    ``"joint_torque_zero"``, ``"joint_torque_constant"``, ``"joint_without_equations"``
+    (identification); ``"validation_error_high"``, ``"validation_torque_zero"``,
+    ``"validation_joint_without_equations"`` (validation).
+    """
+
+    @property
+    def code(self) -> str: ...
+    @property
+    def joint(self) -> Optional[int]:
+        """The 0-based joint it concerns, or ``None``."""
+    @property
+    def value(self) -> float:
+        """The number found (NaN where there is none)."""
+    @property
+    def limit(self) -> float:
+        """The limit it crossed (NaN where there is none)."""
+    @property
+    def message(self) -> str: ...
+
+@final
 class PredictionErrors:
-    """Torque prediction errors on an experiment."""
+    """Torque prediction errors on an experiment. A relative error against an all-zero
+    torque is NaN (undefined), with a ``"validation_torque_zero"`` warning."""
 
     @property
     def joint_rms(self) -> _F64: ...
@@ -359,6 +384,8 @@ class PredictionErrors:
     def joint_relative(self) -> _F64: ...
     @property
     def global_relative(self) -> float: ...
+    @property
+    def warnings(self) -> List[IdentifyWarning]: ...
 
 @final
 class Identification:
@@ -382,10 +409,21 @@ class Identification:
     def ols(self) -> Estimate: ...
     @property
     def wls(self) -> Optional[Estimate]: ...
+    @property
+    def warnings(self) -> List[IdentifyWarning]:
+        """Named warnings about the data or the estimate; empty when nothing is doubtful."""
+    @property
+    def limits(self) -> Dict[str, float]:
+        """``max_condition``, ``min_rows_per_parameter``, ``max_relative_residual``,
+        ``max_validation_error``: the limits behind the warnings."""
     def compressed(self) -> Tuple[_F64, _F64]: ...
     def consistent(self, prior: Optional[Model] = None, *, prior_weight: float = 1e-6) -> ConsistentEstimate: ...
     def model(self, estimate: _Parameters = None, prior: Optional[Model] = None) -> Model: ...
-    def validate(self, experiment: Experiment, parameters: _Parameters = None) -> PredictionErrors: ...
+    def validate(
+        self, experiment: Experiment, parameters: _Parameters = None, *, max_relative_error: Optional[float] = None
+    ) -> PredictionErrors:
+        """``max_relative_error`` (default: ``limits["max_validation_error"]``, 1.0): a global
+        relative error above it carries the warning ``"validation_error_high"``."""
     def predict(self, experiment: Experiment, parameters: _Parameters = None) -> List[Tuple[_F64, _F64]]: ...
 
 @final
@@ -421,13 +459,22 @@ def identify(
     border: int = 0, decimation: int = 1, decimation_filter_order: int = 8,
     velocity_threshold: Optional[Sequence[float]] = None, rank_tolerance: Optional[float] = None,
     torque_offsets: bool = False, check_excitation: bool = True,
-) -> Identification: ...
+    max_condition: Optional[float] = None, min_rows_per_parameter: Optional[float] = None,
+    max_relative_residual: Optional[float] = None, max_validation_error: Optional[float] = None,
+) -> Identification:
+    """Raises ``IdentifyError`` for torques all zero or all constant, or fewer equations than
+    base parameters; ``MemoryError`` (with the size) when the experiment does not fit in memory.
+    The limits (``None``: defaults 1e5, 20, 0.5, 1.0; ``inf`` switches one off) set when
+    ``Identification.warnings`` flags the result."""
 def design_excitation(
     model: Model, *, fundamental: float = 0.5, harmonics: int = 5,
     limits: Union[Literal["paper", "model"], Dict[str, _Array], None] = None, grid_points: int = 100,
     margin: float = 0.01, max_iterations: int = 150, step_bound: float = 10.0,
     objective: Literal["raw", "normalised", "normalized"] = "raw", seed: int = 0, verbose: bool = False,
-) -> ExcitationDesign: ...
+) -> ExcitationDesign:
+    """``fundamental`` in [1e-4, 1e4] rad/s, ``2 <= harmonics <= MAX_HARMONICS``,
+    ``grid_points >= 4 * harmonics``, ``0 <= margin < 0.5``, ``step_bound`` finite and positive;
+    a design whose condition number is not finite raises ``IdentifyError``."""
 def physical_consistency(
     model: Model, configurations: int = 1000, seed: int = 0, tolerance: float = 1e-9
 ) -> Dict[str, Any]: ...

@@ -105,6 +105,23 @@ pub enum IdentifyError {
         /// The dynamics crate's message.
         message: String,
     },
+    /// The data hold no information to identify from (every torque zero, every torque
+    /// constant): any model fitted to them would be nonsense, so none is made.
+    Uninformative {
+        /// The signal, e.g. `"tau"`.
+        what: String,
+        /// What it is, e.g. `"0 at every sample of every joint"`.
+        found: String,
+        /// What identification needs.
+        expected: String,
+    },
+    /// Memory for a step could not be allocated (checked before the step starts).
+    OutOfMemory {
+        /// What needed it, e.g. `"observation matrix W (6000000 x 78)"`.
+        what: String,
+        /// The bytes asked for.
+        bytes: usize,
+    },
 }
 
 impl fmt::Display for IdentifyError {
@@ -140,10 +157,25 @@ impl fmt::Display for IdentifyError {
                 index,
                 previous,
                 value,
-            } => write!(
-                f,
-                "time: sample {index} is {value} s after {previous} s; time must strictly increase"
-            ),
+            } => {
+                write!(
+                    f,
+                    "time: sample {index} is {value} s after {previous} s; time must strictly increase"
+                )?;
+                if value == previous {
+                    write!(
+                        f,
+                        " (sample {index} repeats the stamp of sample {})",
+                        index.saturating_sub(1)
+                    )
+                } else {
+                    write!(
+                        f,
+                        " (time goes back by {} s at sample {index})",
+                        previous - value
+                    )
+                }
+            }
             IdentifyError::TooFewSamples {
                 what,
                 needed,
@@ -171,6 +203,16 @@ impl fmt::Display for IdentifyError {
             IdentifyError::Model { message } => {
                 write!(f, "the estimated parameters do not make a model: {message}")
             }
+            IdentifyError::Uninformative {
+                what,
+                found,
+                expected,
+            } => write!(f, "{what}: {found}; expected {expected}"),
+            IdentifyError::OutOfMemory { what, bytes } => write!(
+                f,
+                "{what}: cannot allocate {bytes} bytes ({:.2} GB); use fewer samples (decimate or slice the experiment) or a machine with more memory",
+                *bytes as f64 / 1e9
+            ),
         }
     }
 }

@@ -505,12 +505,25 @@ fn grid(fundamental: f64, points: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The fundamental frequencies [rad/s] the design accepts. Below, a period of more than 17
+/// hours; the positions `q0 + Σ b/(w_f l)` of velocity amplitudes within the limits then leave
+/// any position range, and at 1e-300 they overflow (cond inf). Above, a fundamental of
+/// 1 600 Hz, past any servo loop's rate.
+pub const FUNDAMENTAL_RANGE: (f64, f64) = (1e-4, 1e4);
+
 fn check_options(options: &ExcitationOptions) -> Result<(), IdentifyError> {
+    let (low, high) = FUNDAMENTAL_RANGE;
     require(
-        options.fundamental > 0.0 && options.fundamental.is_finite(),
+        options.fundamental >= low && options.fundamental <= high,
         "fundamental frequency [rad/s]",
         options.fundamental,
-        "a positive number",
+        &format!("a number in [{low:e}, {high:e}]"),
+    )?;
+    require(
+        options.step_bound > 0.0 && options.step_bound.is_finite(),
+        "step bound [rad/s]",
+        options.step_bound,
+        "a finite positive number",
     )?;
     require(
         options.harmonics >= 2,
@@ -532,6 +545,41 @@ fn check_options(options: &ExcitationOptions) -> Result<(), IdentifyError> {
     )
 }
 
+/// The grid limits: 6 rows (3 signals, 2 sides) per joint and grid point, each of `2H − 2`
+/// coefficients, held by the optimiser and copied into the QP (about three copies); checked
+/// before the rows are built, so a huge grid is a typed error rather than an abort.
+fn check_grid_memory(options: &ExcitationOptions, dof: usize) -> Result<(), IdentifyError> {
+    let entries = options
+        .grid_points
+        .saturating_mul(6 * 3)
+        .saturating_mul(dof)
+        .saturating_mul(2 * options.harmonics);
+    let what = || {
+        format!(
+            "excitation limits on a grid of {} points with {} harmonics for {dof} joints",
+            options.grid_points, options.harmonics
+        )
+    };
+    crate::memory::require_bytes(crate::memory::f64_bytes(entries, &what)?, &what)
+}
+
+/// Refuses a design whose base regressor is singular on the grid: a condition number of
+/// infinity (or NaN) would be no design at all.
+fn finite_conditions(conditions: (f64, f64), at: &str) -> Result<(f64, f64), IdentifyError> {
+    if conditions.0.is_finite() && conditions.1.is_finite() {
+        Ok(conditions)
+    } else {
+        Err(IdentifyError::Uninformative {
+            what: "excitation design".into(),
+            found: format!(
+                "cond(W1) {} (normalised {}) {at}",
+                conditions.0, conditions.1
+            ),
+            expected: "a trajectory that excites every base parameter on the grid (more harmonics or grid points, or a different fundamental)".into(),
+        })
+    }
+}
+
 /// Random free coefficients in `[−0.5, 0.5]` (the paper's start), scaled down by bisection
 /// until every limit holds on the grid (scaling moves every signal toward its start value,
 /// which is inside the limits).
@@ -542,6 +590,7 @@ pub fn random_feasible_coefficients(
 ) -> Result<Vec<f64>, IdentifyError> {
     check_options(options)?;
     limits.check(options.margin)?;
+    check_grid_memory(options, limits.dof())?;
     let param =
         ExcitationParametrisation::new(options.fundamental, options.harmonics, &limits.start);
     let constraints = LinearLimits::new(
@@ -610,6 +659,7 @@ pub fn design_excitation<const N: usize>(
             found: limits.dof(),
         });
     }
+    check_grid_memory(options, N)?;
     let param =
         ExcitationParametrisation::new(options.fundamental, options.harmonics, &limits.start);
     if start.len() != param.len() {
@@ -638,7 +688,7 @@ pub fn design_excitation<const N: usize>(
         param: &param,
     };
     let mut z = start.to_vec();
-    let start_condition = objective.conditions(&z)?;
+    let start_condition = finite_conditions(objective.conditions(&z)?, "at the start")?;
     let mut current = start_condition;
     let bound = options.step_bound;
     let mut history = vec![ExcitationProgress {
@@ -743,6 +793,7 @@ pub fn design_excitation<const N: usize>(
             recent.push(f);
         }
     }
+    let current = finite_conditions(current, "at the result")?;
     let trajectory = param.trajectory(&z);
     let fine_grid_violation = limit_violation(&trajectory, limits, 10 * options.grid_points);
     Ok(ExcitationDesign {

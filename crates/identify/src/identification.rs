@@ -6,6 +6,7 @@ use zerog_dynamics::Model;
 
 use crate::base_parameters::{BaseParameterOptions, BaseParameters};
 use crate::compression::CompressedEquations;
+use crate::data_checks::{IdentifyLimits, IdentifyWarning, check_estimate, check_torques};
 use crate::error::IdentifyError;
 use crate::least_squares::{LeastSquaresEstimate, ordinary_least_squares, weighted_least_squares};
 use crate::parameter_layout::ParameterLayout;
@@ -23,6 +24,8 @@ pub struct IdentificationOptions {
     /// Compare the experiment's rank with the structural one (from random states) and fail
     /// with [`IdentifyError::RankDeficient`] if it falls short.
     pub check_excitation: bool,
+    /// The limits behind [`Identification::warnings`].
+    pub limits: IdentifyLimits,
 }
 
 impl Default for IdentificationOptions {
@@ -31,6 +34,7 @@ impl Default for IdentificationOptions {
             processing: Processing::default(),
             base: BaseParameterOptions::default(),
             check_excitation: true,
+            limits: IdentifyLimits::default(),
         }
     }
 }
@@ -46,15 +50,22 @@ pub struct Identification {
     pub ols: LeastSquaresEstimate,
     /// Weighted least squares, when every joint's OLS residual is non-zero.
     pub wls: Option<LeastSquaresEstimate>,
+    /// What is doubtful about the data or the estimate (empty when nothing is): each named,
+    /// with its value and limit ([`IdentificationOptions::limits`]).
+    pub warnings: Vec<IdentifyWarning>,
 }
 
-/// Identifies the base parameters of `model`'s arm from `record`.
+/// Identifies the base parameters of `model`'s arm from `record`. Torques with nothing to
+/// identify from (all zero, all constant) are refused before processing; doubtful data or
+/// estimates carry [`Identification::warnings`].
 pub fn identify<const N: usize>(
     model: &Model<f64, N>,
     layout: &ParameterLayout,
     record: &ExperimentRecord,
     options: &IdentificationOptions,
 ) -> Result<Identification, IdentifyError> {
+    options.limits.check()?;
+    let mut warnings = check_torques(record.require_tau("identification")?)?;
     let data = process_experiment(model, layout, record, &options.processing)?;
     let equations = CompressedEquations::new(&data);
     let n = layout.count();
@@ -80,6 +91,12 @@ pub fn identify<const N: usize>(
         }
     }
     let ols = ordinary_least_squares(&equations, &base)?;
+    warnings.extend(check_estimate(
+        &ols,
+        equations.rows(),
+        equations.joint_rows(),
+        &options.limits,
+    )?);
     let wls = if ols.joint_residual_rms.iter().all(|r| *r > 0.0) {
         Some(weighted_least_squares(&equations, &base)?)
     } else {
@@ -90,5 +107,6 @@ pub fn identify<const N: usize>(
         base,
         ols,
         wls,
+        warnings,
     })
 }

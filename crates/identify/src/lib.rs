@@ -55,6 +55,7 @@ mod butterworth;
 mod compression;
 mod conditioning;
 mod csv_table;
+mod data_checks;
 mod decimation;
 mod differentiate;
 mod drive_terms;
@@ -63,6 +64,7 @@ mod excitation_design;
 mod fourier_trajectory;
 mod identification;
 mod least_squares;
+mod memory;
 mod observation;
 mod parameter_layout;
 mod physically_consistent;
@@ -80,14 +82,15 @@ pub use butterworth::ButterworthLowPass;
 pub use compression::CompressedEquations;
 pub use conditioning::{condition_number, normalised_condition_number};
 pub use csv_table::CsvTable;
+pub use data_checks::{IdentifyLimits, IdentifyWarning, WarningCode};
 pub use decimation::Decimator;
 pub use differentiate::central_differences;
 pub use drive_terms::{CoupledDrive, DriveColumn, DriveTerms};
 pub use error::IdentifyError;
 pub use excitation_design::{
     ConditionObjective, ExcitationDesign, ExcitationLimits, ExcitationOptions,
-    ExcitationParametrisation, ExcitationProgress, design_excitation, limit_violation,
-    random_feasible_coefficients,
+    ExcitationParametrisation, ExcitationProgress, FUNDAMENTAL_RANGE, design_excitation,
+    limit_violation, random_feasible_coefficients,
 };
 pub use fourier_trajectory::{Derivative, FourierTrajectory, basis};
 pub use identification::{Identification, IdentificationOptions, identify};
@@ -98,13 +101,14 @@ pub use physically_consistent::{
     ConsistentEstimate, ConsistentOptions, physically_consistent_estimate,
 };
 pub use random::SplitMix64;
-pub use record::{CsvColumns, ExperimentRecord, uniform_time};
+pub use record::{ClockDeviation, CsvColumns, ExperimentRecord, uniform_time};
 pub use signal_processing::{IdentificationData, Processing, process_experiment};
 pub use simulated_experiment::{SimulationOptions, simulate_experiment};
 pub use structural::{random_motion, structural_base_parameters};
 pub use transmission::Transmission;
 pub use validation::{
     ConsistencyReport, PredictionErrors, physical_consistency, prediction_errors,
+    prediction_errors_within,
 };
 
 /// Re-exported so users name the same matrix types.

@@ -68,7 +68,10 @@ pub fn observation_matrix<const N: usize>(
         });
     }
     let m = motion.samples(N)?;
-    let mut w = Mat::<f64>::zeros(N * m, layout.count());
+    let cols = layout.count();
+    let mut w = crate::memory::zeros(N.saturating_mul(m), cols, &|| {
+        format!("observation matrix W ({} x {cols})", N.saturating_mul(m))
+    })?;
     let threads = thread_count(m, 256);
     let bounds: Vec<usize> = (0..=threads).map(|t| t * m / threads).collect();
     // Split the rows into joint blocks, then each block into the threads' sample ranges.

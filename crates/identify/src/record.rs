@@ -33,6 +33,19 @@ pub struct CsvColumns {
     pub tau: Vec<String>,
 }
 
+/// The stamps of a record against the uniform grid of its mean period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClockDeviation {
+    /// The mean sample period `T` (s).
+    pub period: f64,
+    /// The largest `|t_k − t₀ − k·T|` (s).
+    pub largest: f64,
+    /// The sample where it is.
+    pub index: usize,
+    /// What float rounding of stamps this large can account for (s).
+    pub resolution: f64,
+}
+
 /// Sample times `0, period, 2·period, …` for `count` samples.
 pub fn uniform_time(count: usize, period: f64) -> Vec<f64> {
     (0..count).map(|k| k as f64 * period).collect()
@@ -210,15 +223,37 @@ impl ExperimentRecord {
         })
     }
 
-    /// The mean sample period, and whether every period is within `relative` of it.
+    /// The mean sample period, and whether every stamp is within `relative` periods of the
+    /// uniform grid (see [`Self::clock_deviation`]).
     pub fn sample_period(&self, relative: f64) -> (f64, bool) {
+        let d = self.clock_deviation();
+        (d.period, d.largest <= relative * d.period + d.resolution)
+    }
+
+    /// How far the stamps stray from the uniform grid `t₀ + k·T` (`T` the mean period).
+    /// Judged on `t − t₀` against the grid rather than on the differences of neighbours:
+    /// stamps in Unix epoch seconds (~1.7e9 s) are stored to ~2.4e-7 s, which rounding makes
+    /// differences differ by that much although the clock is uniform; that resolution is
+    /// reported so a tolerance can allow for it.
+    pub fn clock_deviation(&self) -> ClockDeviation {
         let n = self.time.len();
-        let mean = (self.time[n - 1] - self.time[0]) / (n - 1) as f64;
-        let uniform = self
-            .time
-            .windows(2)
-            .all(|w| ((w[1] - w[0]) - mean).abs() <= relative * mean);
-        (mean, uniform)
+        let t0 = self.time[0];
+        let period = (self.time[n - 1] - t0) / (n - 1) as f64;
+        let (mut largest, mut index) = (0.0, 0);
+        for (k, t) in self.time.iter().enumerate() {
+            let d = ((t - t0) - k as f64 * period).abs();
+            if d > largest {
+                (largest, index) = (d, k);
+            }
+        }
+        let magnitude = self.time.iter().fold(0.0_f64, |m, t| m.max(t.abs()));
+        ClockDeviation {
+            period,
+            largest,
+            index,
+            // Two stamps' rounding (half an ulp each) and the grid's: 4 ulps of the largest.
+            resolution: 4.0 * f64::EPSILON * magnitude,
+        }
     }
 
     /// Adds a constant to each joint's position (e.g. the MDH zero offsets of a URDF).

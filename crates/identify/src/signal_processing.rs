@@ -34,7 +34,9 @@ pub struct Processing {
     /// Per joint, rows where the (decimated) `|q̇_j|` is below this are removed from joint
     /// `j`'s equations; `None` keeps every row.
     pub velocity_threshold: Option<Vec<f64>>,
-    /// Relative spread of sample periods accepted as uniform (filters need uniform sampling).
+    /// How far a stamp may stray from the uniform grid `t₀ + k·T`, as a fraction of the
+    /// period `T`, for the record to count as uniformly sampled (filters need it); the stamps'
+    /// own float resolution (4 ulps of the largest stamp) is allowed on top, for epoch clocks.
     pub uniform_tolerance: f64,
 }
 
@@ -136,19 +138,52 @@ pub fn process_experiment<const N: usize>(
             found: record.dof(),
         });
     }
-    let (period, uniform) = record.sample_period(processing.uniform_tolerance);
+    let clock = record.clock_deviation();
+    let period = clock.period;
     let filtering = processing.position_filter.is_some() || processing.decimation > 1;
-    if filtering && !uniform {
+    let tolerance = processing.uniform_tolerance * period + clock.resolution;
+    if filtering && clock.largest > tolerance {
         return Err(IdentifyError::InvalidArgument {
             what: "sample times".into(),
-            value: "non-uniform".into(),
+            value: format!(
+                "non-uniform: sample {} is {:.3e} s ({:.3e} periods) off the grid t0 + k·{period:.6e} s",
+                clock.index,
+                clock.largest,
+                clock.largest / period
+            ),
             expected: format!(
-                "a uniform period (within {}) for filtering and decimation",
-                processing.uniform_tolerance
+                "every stamp within {} periods of it (uniform_tolerance, plus {:.1e} s for the stamps' float rounding) for filtering and decimation",
+                processing.uniform_tolerance, clock.resolution
             ),
         });
     }
+    // W at the full rate, its decimated copy and the stacked equations, before any is built.
+    let cols = layout.count();
+    let peak = crate::memory::f64_bytes(
+        record
+            .len()
+            .saturating_mul(N)
+            .saturating_mul(cols)
+            .saturating_mul(3),
+        &|| format!("identification of {} samples", record.len()),
+    )?;
+    crate::memory::require_bytes(peak, &|| {
+        format!(
+            "identification of {} samples (the observation matrix W of {} x {cols} at the full rate, its decimated copy and the stacked equations)",
+            record.len(),
+            N * record.len()
+        )
+    })?;
     let rate = 1.0 / period;
+    // With filtering the record is on a uniform grid (checked above) and the filters assume
+    // it; differences on the grid rather than on the stamps keep the stamps' rounding (epoch
+    // clocks) out of the derivatives. Without, the stamps as they are, from t0.
+    let time: Vec<f64> = if filtering {
+        (0..record.len()).map(|k| k as f64 * period).collect()
+    } else {
+        let t0 = record.time()[0];
+        record.time().iter().map(|t| t - t0).collect()
+    };
     let q: Vec<Vec<f64>> = match processing.position_filter {
         Some((order, cutoff)) => {
             let filter = ButterworthLowPass::new(order, cutoff, rate)?;
@@ -160,10 +195,7 @@ pub fn process_experiment<const N: usize>(
         (Some(qd), Some(qdd), None) => (qd.to_vec(), qdd.to_vec(), 0),
         _ => {
             // Derive from the (filtered) positions; the result starts one sample later.
-            let (v, a): (Vec<_>, Vec<_>) = q
-                .iter()
-                .map(|x| central_differences(record.time(), x))
-                .unzip();
+            let (v, a): (Vec<_>, Vec<_>) = q.iter().map(|x| central_differences(&time, x)).unzip();
             (v, a, 1)
         }
     };
@@ -290,7 +322,9 @@ fn remove_slow_rows(
         .collect();
     let rows: usize = kept.iter().map(Vec::len).sum();
     let cols = blocks.first().map_or(0, |b| b.columns.len());
-    let mut w = Mat::<f64>::zeros(rows, cols);
+    let mut w = crate::memory::zeros(rows, cols, &|| {
+        format!("stacked equations ({rows} x {cols})")
+    })?;
     let mut tau = Col::<f64>::zeros(rows);
     let mut ranges = Vec::with_capacity(dof);
     let mut start = 0;
@@ -317,6 +351,12 @@ fn check_processing(processing: &Processing) -> Result<(), IdentifyError> {
         "decimation factor",
         processing.decimation,
         "at least 1",
+    )?;
+    require(
+        processing.uniform_tolerance.is_finite() && processing.uniform_tolerance >= 0.0,
+        "uniform sampling tolerance",
+        processing.uniform_tolerance,
+        "finite and non-negative (a fraction of the period)",
     )?;
     if let Some(t) = &processing.velocity_threshold {
         require(

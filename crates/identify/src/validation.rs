@@ -6,24 +6,38 @@
 use zerog_dynamics::nalgebra::{SVector, SymmetricEigen};
 use zerog_dynamics::{Model, Workspace, mass_matrix};
 
+use crate::data_checks::{IdentifyLimits, IdentifyWarning, check_validation};
 use crate::random::SplitMix64;
 use crate::signal_processing::IdentificationData;
 
 /// Torque prediction errors.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PredictionErrors {
-    /// Per joint, RMS of `τ − W x` [N m].
+    /// Per joint, RMS of `τ − W x` [N m] (NaN for a joint without equations).
     pub joint_rms: Vec<f64>,
-    /// Per joint, `‖e_j‖ / ‖τ_j‖`.
+    /// Per joint, `‖e_j‖ / ‖τ_j‖`: NaN, undefined, where `τ_j` is all zero or absent.
     pub joint_relative: Vec<f64>,
-    /// `‖e‖ / ‖τ‖` over all joints.
+    /// `‖e‖ / ‖τ‖` over all joints: NaN when every torque is zero.
     pub global_relative: f64,
+    /// Named warnings: NaN entries above, a global error beyond
+    /// [`IdentifyLimits::max_validation_error`].
+    pub warnings: Vec<IdentifyWarning>,
 }
 
 /// Errors of the torques predicted by the full parameter vector `x` (standard and drive
 /// parameters; a base estimate through [`crate::BaseParameters::full_vector`]) on `data`,
-/// typically a held-out experiment processed like the identification one.
+/// typically a held-out experiment processed like the identification one; warnings against
+/// the default [`IdentifyLimits`].
 pub fn prediction_errors(data: &IdentificationData, x: &[f64]) -> PredictionErrors {
+    prediction_errors_within(data, x, &IdentifyLimits::default())
+}
+
+/// [`prediction_errors`] with the warnings against `limits`.
+pub fn prediction_errors_within(
+    data: &IdentificationData,
+    x: &[f64],
+    limits: &IdentifyLimits,
+) -> PredictionErrors {
     let mut predicted = vec![0.0; data.rows()];
     for (c, xc) in x.iter().enumerate() {
         if *xc != 0.0 {
@@ -35,25 +49,40 @@ pub fn prediction_errors(data: &IdentificationData, x: &[f64]) -> PredictionErro
     let (mut total_e, mut total_t) = (0.0, 0.0);
     let mut joint_rms = Vec::new();
     let mut joint_relative = Vec::new();
+    let mut reference = Vec::new();
     for rows in &data.joint_rows {
         let (mut e2, mut t2) = (0.0, 0.0);
         for i in rows.clone() {
             e2 += (data.tau[i] - predicted[i]).powi(2);
             t2 += data.tau[i].powi(2);
         }
-        joint_rms.push((e2 / rows.len().max(1) as f64).sqrt());
-        joint_relative.push(if t2 > 0.0 { (e2 / t2).sqrt() } else { 0.0 });
+        // A relative error against a zero reference is undefined, not 0: NaN, with a warning.
+        joint_rms.push(if rows.is_empty() {
+            f64::NAN
+        } else {
+            (e2 / rows.len() as f64).sqrt()
+        });
+        joint_relative.push(if t2 > 0.0 { (e2 / t2).sqrt() } else { f64::NAN });
+        reference.push(t2.sqrt());
         total_e += e2;
         total_t += t2;
     }
+    let global_relative = if total_t > 0.0 {
+        (total_e / total_t).sqrt()
+    } else {
+        f64::NAN
+    };
+    let rows: Vec<usize> = data.joint_rows.iter().map(|r| r.len()).collect();
     PredictionErrors {
+        warnings: check_validation(
+            &rows,
+            &reference,
+            global_relative,
+            limits.max_validation_error,
+        ),
         joint_rms,
         joint_relative,
-        global_relative: if total_t > 0.0 {
-            (total_e / total_t).sqrt()
-        } else {
-            0.0
-        },
+        global_relative,
     }
 }
 

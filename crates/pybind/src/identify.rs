@@ -7,32 +7,77 @@
 use std::path::PathBuf;
 
 use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyMemoryError, PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use zerog_dynamics::Model;
 use zerog_identify::{
     BaseParameterOptions, ConditionObjective, ConsistentOptions, CsvColumns, DriveTerms,
     ExcitationLimits, ExcitationOptions, ExperimentRecord, Identification, IdentificationOptions,
-    IdentifyError as RustIdentifyError, LeastSquaresEstimate, ParameterLayout, Processing,
-    SplitMix64, design_excitation, physical_consistency, physically_consistent_estimate,
-    prediction_errors, process_experiment, random_feasible_coefficients,
-    structural_base_parameters,
+    IdentifyError as RustIdentifyError, IdentifyLimits, IdentifyWarning, LeastSquaresEstimate,
+    ParameterLayout, Processing, SplitMix64, design_excitation, physical_consistency,
+    physically_consistent_estimate, prediction_errors_within, process_experiment,
+    random_feasible_coefficients, structural_base_parameters,
 };
 
 use crate::arrays::{input, shape_str};
 use crate::dispatch::{AnyModel, with_dof};
 use crate::errors::{IdentifyError, guard};
 use crate::model::PyModel;
-use crate::references::{PyFourierTrajectory, fourier};
+use crate::references::{MAX_HARMONICS, PyFourierTrajectory, fourier};
 
 /// The Python exception for an identification error.
 fn identify_error(e: RustIdentifyError) -> PyErr {
     // A missing file is refused before reading (FileNotFoundError); any other I/O failure
     // is an OSError, everything else a bad experiment or option.
+    // Memory that could not be allocated is a MemoryError with the size, as Python's own.
     match &e {
         RustIdentifyError::Io { .. } => PyOSError::new_err(e.to_string()),
+        RustIdentifyError::OutOfMemory { .. } => PyMemoryError::new_err(e.to_string()),
         _ => IdentifyError::new_err(e.to_string()),
+    }
+}
+
+/// A named warning on an identification or a validation: `code` is stable (e.g.
+/// `"ill_conditioned"`), `joint` the 0-based joint or `None`, `value` and `limit` the number
+/// found and the limit it crossed (NaN where there is none), `message` in words.
+#[pyclass(module = "zerog", name = "IdentifyWarning", frozen, get_all)]
+#[derive(Clone)]
+pub struct PyIdentifyWarning {
+    code: &'static str,
+    joint: Option<usize>,
+    value: f64,
+    limit: f64,
+    message: String,
+}
+
+impl From<&IdentifyWarning> for PyIdentifyWarning {
+    fn from(w: &IdentifyWarning) -> Self {
+        Self {
+            code: w.code.as_str(),
+            joint: w.joint,
+            value: w.value,
+            limit: w.limit,
+            message: w.message.clone(),
+        }
+    }
+}
+
+fn warnings(list: &[IdentifyWarning]) -> Vec<PyIdentifyWarning> {
+    list.iter().map(PyIdentifyWarning::from).collect()
+}
+
+#[pymethods]
+impl PyIdentifyWarning {
+    fn __str__(&self) -> String {
+        format!("{}: {}", self.code, self.message)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "IdentifyWarning({:?}, joint={:?}, value={}, limit={})",
+            self.code, self.joint, self.value, self.limit
+        )
     }
 }
 
@@ -382,13 +427,17 @@ pub struct PyPredictionErrors {
     joint_relative: Py<PyArray1<f64>>,
     /// `‖e‖ / ‖τ‖` over all joints.
     global_relative: f64,
+    /// Named warnings (`IdentifyWarning`): NaN entries (a zero or absent reference) and a
+    /// global relative error beyond the limit.
+    warnings: Vec<PyIdentifyWarning>,
 }
 
 #[pymethods]
 impl PyPredictionErrors {
     fn __repr__(&self) -> String {
+        let codes: Vec<&str> = self.warnings.iter().map(|w| w.code).collect();
         format!(
-            "PredictionErrors(global relative error {:.4})",
+            "PredictionErrors(global relative error {:.4}, warnings {codes:?})",
             self.global_relative
         )
     }
@@ -426,6 +475,7 @@ pub struct PyIdentification {
     info: std::sync::Arc<crate::model::ChainInfo>,
     layout: ParameterLayout,
     processing: Processing,
+    limits: IdentifyLimits,
     result: Identification,
 }
 
@@ -496,6 +546,25 @@ impl PyIdentification {
     #[getter]
     fn rank(&self) -> usize {
         self.result.base.rank()
+    }
+
+    /// Named warnings (`IdentifyWarning`, each with a stable `code`) about the data or the
+    /// estimate; empty when nothing is doubtful.
+    #[getter]
+    fn warnings(&self) -> Vec<PyIdentifyWarning> {
+        warnings(&self.result.warnings)
+    }
+
+    /// The limits behind the warnings: `max_condition`, `min_rows_per_parameter`,
+    /// `max_relative_residual`, `max_validation_error`.
+    #[getter]
+    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("max_condition", self.limits.max_condition)?;
+        d.set_item("min_rows_per_parameter", self.limits.min_rows_per_parameter)?;
+        d.set_item("max_relative_residual", self.limits.max_relative_residual)?;
+        d.set_item("max_validation_error", self.limits.max_validation_error)?;
+        Ok(d)
     }
 
     /// Each base parameter as an expression in the standard ones, e.g.
@@ -626,22 +695,33 @@ impl PyIdentification {
     }
 
     /// Prediction errors of `parameters` ("ols", "wls", a Model, or a full parameter vector)
-    /// on `experiment` (held-out data), processed like the identification experiment.
-    #[pyo3(signature = (experiment, parameters=None))]
+    /// on `experiment` (held-out data), processed like the identification experiment. A
+    /// relative error against an all-zero torque is NaN (undefined) with a warning; a global
+    /// relative error above `max_relative_error` (default: this identification's
+    /// `limits["max_validation_error"]`) carries the warning `"validation_error_high"`.
+    #[pyo3(signature = (experiment, parameters=None, *, max_relative_error=None))]
     fn validate(
         &self,
         py: Python<'_>,
         experiment: PyRef<'_, PyExperiment>,
         parameters: Option<&Bound<'_, PyAny>>,
+        max_relative_error: Option<f64>,
     ) -> PyResult<PyPredictionErrors> {
         guard(|| {
+            let limits = IdentifyLimits {
+                max_validation_error: max_relative_error
+                    .unwrap_or(self.limits.max_validation_error),
+                ..self.limits
+            };
+            limits.check().map_err(identify_error)?;
             let x = self.full_vector(parameters)?;
             let data = self.process(py, &experiment)?;
-            let e = prediction_errors(&data, &x);
+            let e = prediction_errors_within(&data, &x, &limits);
             Ok(PyPredictionErrors {
                 joint_rms: array(py, &e.joint_rms),
                 joint_relative: array(py, &e.joint_relative),
                 global_relative: e.global_relative,
+                warnings: warnings(&e.warnings),
             })
         })
     }
@@ -681,8 +761,14 @@ impl PyIdentification {
         let wls = self.result.wls.as_ref().map_or(String::new(), |w| {
             format!(", WLS residual {:.4}", w.relative_residual)
         });
+        let codes: Vec<&str> = self
+            .result
+            .warnings
+            .iter()
+            .map(|w| w.code.as_str())
+            .collect();
         format!(
-            "Identification({} base parameters of {}, {} equations, OLS residual {:.4}{wls})",
+            "Identification({} base parameters of {}, {} equations, OLS residual {:.4}{wls}, warnings {codes:?})",
             self.result.base.rank(),
             self.layout.count(),
             self.result.equations.rows(),
@@ -695,11 +781,13 @@ impl PyIdentification {
 /// zero-phase position filter, border trimming, decimation with parallel filtering, per-joint
 /// removal of rows slower than `velocity_threshold`), base parameters by column-pivoted QR,
 /// OLS and WLS. With `check_excitation` the experiment must excite every structural base
-/// parameter.
+/// parameter. Torques all zero or all constant are refused; the limits (`None`: the
+/// documented defaults) set when `Identification.warnings` flags the result.
 #[pyfunction]
 #[pyo3(signature = (model, experiment, *, position_filter=None, border=0, decimation=1,
     decimation_filter_order=8, velocity_threshold=None, rank_tolerance=None,
-    torque_offsets=false, check_excitation=true))]
+    torque_offsets=false, check_excitation=true, max_condition=None,
+    min_rows_per_parameter=None, max_relative_residual=None, max_validation_error=None))]
 #[allow(clippy::too_many_arguments)] // the keyword options of one Python function
 pub(crate) fn identify(
     py: Python<'_>,
@@ -713,8 +801,21 @@ pub(crate) fn identify(
     rank_tolerance: Option<f64>,
     torque_offsets: bool,
     check_excitation: bool,
+    max_condition: Option<f64>,
+    min_rows_per_parameter: Option<f64>,
+    max_relative_residual: Option<f64>,
+    max_validation_error: Option<f64>,
 ) -> PyResult<PyIdentification> {
     guard(|| {
+        let default = IdentifyLimits::default();
+        let limits = IdentifyLimits {
+            max_condition: max_condition.unwrap_or(default.max_condition),
+            min_rows_per_parameter: min_rows_per_parameter
+                .unwrap_or(default.min_rows_per_parameter),
+            max_relative_residual: max_relative_residual.unwrap_or(default.max_relative_residual),
+            max_validation_error: max_validation_error.unwrap_or(default.max_validation_error),
+        };
+        limits.check().map_err(identify_error)?;
         let dof = model.inner.dof();
         if experiment.record.dof() != dof {
             return Err(PyValueError::new_err(format!(
@@ -745,6 +846,7 @@ pub(crate) fn identify(
             ),
             base,
             check_excitation,
+            limits,
         };
         let (inner, record) = (&*model.inner, &experiment.record);
         let result = py
@@ -757,6 +859,7 @@ pub(crate) fn identify(
             info: model.info.clone(),
             layout,
             processing: options.processing,
+            limits,
             result,
         })
     })
@@ -1004,6 +1107,13 @@ pub(crate) fn design_excitation_trajectory(
             count(harmonics, "harmonics")?,
             count(grid_points, "grid_points")?,
         );
+        // The controllers' Fourier reference has a fixed number of harmonic slots: a design
+        // with more could not be run (`reference()` would refuse it), so it is refused here.
+        if !(2..=MAX_HARMONICS).contains(&harmonics) {
+            return Err(IdentifyError::new_err(format!(
+                "harmonics is {harmonics}, expected 2 to {MAX_HARMONICS}: the controllers' Fourier reference holds at most {MAX_HARMONICS} harmonics (zerog.MAX_HARMONICS)"
+            )));
+        }
         let max_iterations = count(max_iterations, "max_iterations")?;
         let seed = count(seed, "seed")? as u64;
         let limits = limits_from_python(limits, &*model.inner)?;

@@ -44,6 +44,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<identify::PyConsistentEstimate>()?;
     m.add_class::<identify::PyPredictionErrors>()?;
     m.add_class::<identify::PyExcitationDesign>()?;
+    m.add_class::<identify::PyIdentifyWarning>()?;
     m.add_function(wrap_pyfunction!(identify::identify, m)?)?;
     m.add_function(wrap_pyfunction!(identify::design_excitation_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(identify::physical_consistency_report, m)?)?;
