@@ -157,14 +157,12 @@ pub fn process_experiment<const N: usize>(
             ),
         });
     }
-    // W at the full rate, its decimated copy and the stacked equations, before any is built.
+    // W at the full rate, its decimated copy and the stacked equations (each 1/decimation of
+    // it), before any is built.
     let cols = layout.count();
+    let full = record.len().saturating_mul(N).saturating_mul(cols);
     let peak = crate::memory::f64_bytes(
-        record
-            .len()
-            .saturating_mul(N)
-            .saturating_mul(cols)
-            .saturating_mul(3),
+        full.saturating_add(2 * (full / processing.decimation.max(1))),
         &|| format!("identification of {} samples", record.len()),
     )?;
     crate::memory::require_bytes(peak, &|| {
