@@ -464,7 +464,7 @@ def identify(
 ) -> Identification:
     """Raises ``IdentifyError`` for torques all zero or all constant, or fewer equations than
     base parameters; ``MemoryError`` (with the size) when the experiment does not fit in memory.
-    The limits (``None``: defaults 1e5, 20, 0.5, 1.0; ``inf`` switches one off) set when
+    The limits (``None``: defaults 1e7, 20, 0.5, 1.0; ``inf`` switches one off) set when
     ``Identification.warnings`` flags the result."""
 def design_excitation(
     model: Model, *, fundamental: float = 0.5, harmonics: int = 5,

@@ -45,7 +45,7 @@ def test_good_data_carry_no_warning(model, design):
     ident = zerog.identify(model, experiment(model, design, noise=0.5))
     assert ident.warnings == []
     assert ident.limits == {
-        "max_condition": 1e5,
+        "max_condition": 1e7,
         "min_rows_per_parameter": 20.0,
         "max_relative_residual": 0.5,
         "max_validation_error": 1.0,
@@ -109,7 +109,8 @@ def test_validation_against_zero_torque_is_undefined(model, design):
     e = ident.validate(experiment(model, design, tau=tau))
     assert math.isnan(e.joint_relative[2])
     assert e.joint_rms[2] > 1.0  # the absolute error stays
-    assert [(w.code, w.joint) for w in e.warnings] == [("validation_torque_zero", 2)]
+    # (Joint 3's torque is large: predicting it where zero was measured also exceeds 100 %.)
+    assert [(w.code, w.joint) for w in e.warnings] == [("validation_torque_zero", 2), ("validation_error_high", None)]
     e = ident.validate(experiment(model, design, tau=np.zeros((1500, 6))))
     assert math.isnan(e.global_relative)  # not 0.0
     assert np.all(e.joint_rms > 0)
@@ -157,7 +158,11 @@ def test_epoch_time_stamps_are_uniform(model, design):
     filtered = {"position_filter": (4, 20.0), "border": 20}
     from_zero = zerog.identify(model, experiment(model, design), **filtered)
     epoch = zerog.identify(model, experiment(model, design, t0=1.7e9), **filtered)
-    np.testing.assert_allclose(epoch.ols.values, from_zero.ols.values, rtol=1e-6, atol=1e-6)
+    # The same model, to what the stamps' resolution allows (the period is known to ~1e-8 of
+    # it): the torques both predict agree far within the data's own residual.
+    held_out = experiment(model, design)
+    for (measured, a), (_, b) in zip(epoch.predict(held_out, "ols"), from_zero.predict(held_out, "ols")):
+        assert np.linalg.norm(a - b) <= 1e-5 * np.linalg.norm(measured)
     # Real jitter (one stamp a tenth of a period late) is named by its sample.
     e = experiment(model, design, t0=1.7e9)
     t = e.time.copy()

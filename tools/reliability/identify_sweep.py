@@ -163,7 +163,7 @@ def build_cases():
         ("no torques", lambda c: zerog.identify(c["model"], zerog.Experiment(t, np.zeros((100, 6))))),
         ("experiment not an Experiment", lambda c: zerog.identify(c["model"], "data.csv")),
         ("model not a Model", lambda c: zerog.identify("kr210", c["good"])),
-        ("13 joints", lambda c: zerog.Experiment(t, np.zeros((100, 13)), np.ones((100, 13)))),
+        ("13 joints", lambda c: zerog.identify(c["model"], zerog.Experiment(t, np.zeros((100, 13)), np.ones((100, 13))))),
     ]
     for name, f in shapes:
         case(name, "refuse")(f)
@@ -268,7 +268,7 @@ def build_cases():
         ("limits 'moon'", {"limits": "moon"}),
     ]
     for name, kw in design:
-        case(f"design_excitation {name}", "refuse")(lambda c, kw=kw: zerog.design_excitation(c["model"], max_iterations=0, **kw))
+        case(f"design_excitation {name}", "refuse")(lambda c, kw=kw: zerog.design_excitation(c["model"], **{"max_iterations": 0, **kw}))
     case("design_excitation harmonics 10, reference", "accept")(
         lambda c: zerog.design_excitation(c["model"], harmonics=10, max_iterations=0).reference()
     )

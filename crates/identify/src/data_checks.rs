@@ -20,10 +20,10 @@ use crate::least_squares::LeastSquaresEstimate;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IdentifyLimits {
     /// `cond(W1)` of the OLS base regressor above this is [`WarningCode::IllConditioned`].
-    /// Default `1e5`: with a relative torque error `ε` the estimate's relative error is
-    /// bounded by `cond·ε`, so at 1e5 even 0.1 % noise allows errors far beyond the values.
-    /// Good experiments sit far below (the TX40 log: 1e3), a 100-sample one that identifies
-    /// nonsense far above (1e10).
+    /// Default `1e7`. The raw condition number also reflects the parameters' units (masses
+    /// against inertias), so good data reach well beyond the textbook 1e2–1e3: the TX40 log
+    /// 1e3, an optimised excitation of the default robot 1e2, its random feasible starts up to
+    /// 9e5; the 100-sample experiment that identified nonsense reached 1.3e10.
     pub max_condition: f64,
     /// Equations (rows after processing) per base parameter below this are
     /// [`WarningCode::FewSamplesPerParameter`]. Default 20: the rule of thumb for least
@@ -42,7 +42,7 @@ pub struct IdentifyLimits {
 impl Default for IdentifyLimits {
     fn default() -> Self {
         Self {
-            max_condition: 1e5,
+            max_condition: 1e7,
             min_rows_per_parameter: 20.0,
             max_relative_residual: 0.5,
             max_validation_error: 1.0,

@@ -210,7 +210,7 @@ impl fmt::Display for IdentifyError {
             } => write!(f, "{what}: {found}; expected {expected}"),
             IdentifyError::OutOfMemory { what, bytes } => write!(
                 f,
-                "{what}: cannot allocate {bytes} bytes ({:.2} GB); use fewer samples (decimate or slice the experiment) or a machine with more memory",
+                "{what}: cannot allocate {bytes} bytes ({:.2} GB)",
                 *bytes as f64 / 1e9
             ),
         }

@@ -516,13 +516,13 @@ fn check_options(options: &ExcitationOptions) -> Result<(), IdentifyError> {
     require(
         options.fundamental >= low && options.fundamental <= high,
         "fundamental frequency [rad/s]",
-        options.fundamental,
+        format!("{:?}", options.fundamental),
         &format!("a number in [{low:e}, {high:e}]"),
     )?;
     require(
         options.step_bound > 0.0 && options.step_bound.is_finite(),
         "step bound [rad/s]",
-        options.step_bound,
+        format!("{:?}", options.step_bound),
         "a finite positive number",
     )?;
     require(

@@ -167,7 +167,7 @@ pub fn process_experiment<const N: usize>(
     )?;
     crate::memory::require_bytes(peak, &|| {
         format!(
-            "identification of {} samples (the observation matrix W of {} x {cols} at the full rate, its decimated copy and the stacked equations)",
+            "identification of {} samples (the observation matrix W of {} x {cols} at the full rate, its decimated copy and the stacked equations; slice the experiment into shorter ones)",
             record.len(),
             N * record.len()
         )

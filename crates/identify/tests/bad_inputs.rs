@@ -531,7 +531,7 @@ fn excitation_options_out_of_range_are_refused() {
                 fundamental: 1e-300,
                 ..ExcitationOptions::default()
             },
-            "fundamental frequency [rad/s] is 0.000",
+            "fundamental frequency [rad/s] is 1e-300, expected a number in [1e-4, 1e4]",
         ),
         (
             ExcitationOptions {
