@@ -86,8 +86,10 @@ def build_cases():
     case("good data, noisy", "accept")(lambda c: zerog.identify(c["model"], c["noisy"]))
 
     # --- sample counts -------------------------------------------------------------------
-    for n in (2, 3, 5, 8, 9, 20, 50, 100, 200):
+    for n in (2, 3, 5, 8, 9, 20, 50, 100):
         case(f"{n} samples", "refuse")(lambda c, n=n: zerog.identify(c["model"], c["make"](n, noise=0.5)))
+    # 1 200 equations for 52 base parameters over a whole period: enough.
+    case("200 samples", "accept")(lambda c: zerog.identify(c["model"], c["make"](200, noise=0.5)))
     case("1 sample", "refuse")(lambda c: zerog.Experiment(np.zeros(1), np.zeros((1, 6)), np.zeros((1, 6))))
 
     # --- time ----------------------------------------------------------------------------
