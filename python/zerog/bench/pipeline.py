@@ -405,11 +405,13 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
     }
     if identification.wls is not None:
         validation["wls"] = identification.validate(held_out_experiment, "wls")
+    _stop_on_doubtful_data(identification, validation)
     predicted = identification.predict(held_out_experiment, consistent.model)
     consistency = physical_consistency(consistent.model, 1000, o.seed)
     # The controllers take the consistent model whatever its validation says; the report
     # says where that model predicts a joint's held-out torque badly.
-    warnings = [
+    warnings = [f"held-out validation: {w}" for w in validation["consistent"].warnings if w.code in _VALIDATION_NOTES]
+    warnings += [
         f"the identified (consistent) model's held-out torque error on joint {j + 1} is "
         f"{100 * e:.0f} % of that joint's torque: its controllers run on a poor model"
         for j, e in enumerate(validation["consistent"].joint_relative)
@@ -480,6 +482,22 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
         started=started,
         folder=prepared.folder.staging,
     )
+
+
+#: Validation warnings that leave the comparison meaningful: a joint without held-out
+#: equations gets Υ = 0 (see :func:`switching_gain`) and the report says so.
+_VALIDATION_NOTES = {"validation_joint_without_equations"}
+
+
+def _stop_on_doubtful_data(identification: Any, validation: Dict[str, Any]) -> None:
+    """Stops the bench when identification flagged its data (ill-conditioned, too few
+    samples, a poor fit, a joint with zero or constant torque) or a held-out error is beyond
+    its limit: the controllers would be compared on a model the data do not support."""
+    problems = [str(w) for w in identification.warnings]
+    for name, v in validation.items():
+        problems += [f"held-out {name}: {w}" for w in v.warnings if w.code not in _VALIDATION_NOTES]
+    if problems:
+        raise BenchError("the identification's data cannot support a comparison: " + "; ".join(problems))
 
 
 def _mujoco_version() -> str:
