@@ -43,6 +43,8 @@ mod default_robot;
 mod load_error;
 #[cfg(feature = "std")]
 mod urdf;
+#[cfg(feature = "std")]
+mod urdf_scan;
 
 pub use coriolis::coriolis_matrix;
 pub use energy::{kinetic_energy, potential_energy};
@@ -62,9 +64,17 @@ pub use workspace::Workspace;
 #[cfg(feature = "std")]
 pub use default_robot::{DEFAULT_ROBOT_NAME, DEFAULT_ROBOT_URDF, default_robot_description};
 #[cfg(feature = "std")]
-pub use load_error::{LoadError, LoadWarning};
+pub use load_error::{DocumentLimit, LoadError, LoadWarning};
 #[cfg(feature = "std")]
-pub use urdf::{ChainSelection, RobotDescription, STANDARD_GRAVITY};
+pub use urdf::{
+    ChainSelection, MAX_ANGLE, MAX_FRICTION, MAX_INERTIA, MAX_MASS, MAX_OFFSET, RobotDescription,
+    STANDARD_GRAVITY, read_urdf_file,
+};
+#[cfg(feature = "std")]
+pub use urdf_scan::{
+    MAX_URDF_ATTRIBUTES, MAX_URDF_BYTES, MAX_URDF_DEPTH, MAX_URDF_ELEMENTS, MAX_URDF_JOINTS,
+    MAX_URDF_LINKS,
+};
 
 /// Re-exported so users name the same vector and matrix types.
 pub use nalgebra;

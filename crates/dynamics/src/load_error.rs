@@ -14,6 +14,27 @@ pub enum LoadError {
         path: String,
         /// The operating system's message.
         message: String,
+        /// The operating system's error kind (e.g. `NotFound`).
+        kind: std::io::ErrorKind,
+    },
+    /// The path names something other than a regular file (a directory, a FIFO, a device),
+    /// which is refused before it is opened: a FIFO would block, a device never end.
+    NotAFile {
+        /// The path as given.
+        path: String,
+        /// What it is: `"a directory"`, `"a FIFO"`, `"a character device"`, ...
+        kind: &'static str,
+    },
+    /// The document is larger, deeper or has more elements than a URDF loader accepts; refused
+    /// before it is parsed.
+    LimitExceeded {
+        /// Which limit.
+        limit: DocumentLimit,
+        /// The value found; `None` when a stream was read up to the limit without learning
+        /// its size (a file whose size its metadata does not tell, e.g. in /proc).
+        found: Option<u64>,
+        /// The limit.
+        max: u64,
     },
     /// The text is not a URDF `<robot>` document.
     NotUrdf {
@@ -68,6 +89,37 @@ pub enum LoadError {
         /// Its mass [kg].
         mass: f64,
     },
+    /// A mass, inertia, length or coefficient beyond the physical bound zerog accepts (see
+    /// the `MAX_*` constants of the URDF loader).
+    OutOfRange {
+        /// The element, e.g. `link "link_2" <mass value>`.
+        element: String,
+        /// The value in the file.
+        value: f64,
+        /// The bound on its magnitude.
+        bound: f64,
+        /// The unit of value and bound.
+        unit: &'static str,
+    },
+    /// A negative `<limit effort>` or `<limit velocity>` (a magnitude: a sign there is a
+    /// mistake, and which value was meant cannot be known).
+    NegativeLimit {
+        /// The joint's name.
+        joint: String,
+        /// `"effort"` or `"velocity"`.
+        limit: &'static str,
+        /// The value in the file.
+        value: f64,
+    },
+    /// A joint's `<limit lower>` is above its `upper`.
+    InvertedLimits {
+        /// The joint's name.
+        joint: String,
+        /// `lower` in the file.
+        lower: f64,
+        /// `upper` in the file.
+        upper: f64,
+    },
     /// A value that must be finite is NaN or infinite.
     NonFinite {
         /// The element, e.g. `link "link_2" <inertia ixx>`.
@@ -99,11 +151,65 @@ pub enum LoadError {
     },
 }
 
+/// A limit on the URDF document itself, checked before it is parsed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DocumentLimit {
+    /// Its size in bytes.
+    Bytes,
+    /// The depth of XML element nesting.
+    Depth,
+    /// The number of XML elements.
+    Elements,
+    /// The number of XML attributes.
+    Attributes,
+    /// The number of `<link>` elements.
+    Links,
+    /// The number of `<joint>` elements.
+    Joints,
+}
+
+impl DocumentLimit {
+    fn what(self) -> &'static str {
+        match self {
+            DocumentLimit::Bytes => "size",
+            DocumentLimit::Depth => "XML nesting depth",
+            DocumentLimit::Elements => "number of XML elements",
+            DocumentLimit::Attributes => "number of XML attributes",
+            DocumentLimit::Links => "number of <link> elements",
+            DocumentLimit::Joints => "number of <joint> elements",
+        }
+    }
+
+    fn unit(self) -> &'static str {
+        match self {
+            DocumentLimit::Bytes => " bytes",
+            DocumentLimit::Depth => " levels",
+            DocumentLimit::Elements
+            | DocumentLimit::Attributes
+            | DocumentLimit::Links
+            | DocumentLimit::Joints => "",
+        }
+    }
+}
+
 impl core::fmt::Display for LoadError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            LoadError::Io { path, message } => {
+            LoadError::Io { path, message, .. } => {
                 write!(f, "cannot read URDF file {path:?}: {message}")
+            }
+            LoadError::NotAFile { path, kind } => {
+                write!(f, "URDF path {path:?} is {kind}: expected a regular file")
+            }
+            LoadError::LimitExceeded { limit, found, max } => {
+                let (what, unit) = (limit.what(), limit.unit());
+                match found {
+                    Some(found) => write!(
+                        f,
+                        "the URDF's {what} is {found}{unit}, over the limit of {max}{unit}"
+                    ),
+                    None => write!(f, "the URDF's {what} is over the limit of {max}{unit}"),
+                }
             }
             LoadError::NotUrdf { message } => {
                 write!(
@@ -138,6 +244,31 @@ impl core::fmt::Display for LoadError {
             LoadError::NegativeMass { link, mass } => {
                 write!(f, "link {link:?} has mass {mass} kg: expected a mass >= 0")
             }
+            LoadError::OutOfRange {
+                element,
+                value,
+                bound,
+                unit,
+            } => write!(
+                f,
+                "{element} is {value:e} {unit}: expected a magnitude of at most {bound:e} {unit}"
+            ),
+            LoadError::NegativeLimit {
+                joint,
+                limit,
+                value,
+            } => write!(
+                f,
+                "joint {joint:?} has <limit {limit}=\"{value}\">: expected a magnitude >= 0 (0 means unknown)"
+            ),
+            LoadError::InvertedLimits {
+                joint,
+                lower,
+                upper,
+            } => write!(
+                f,
+                "joint {joint:?} has <limit lower=\"{lower}\"> above upper=\"{upper}\": expected lower <= upper"
+            ),
             LoadError::NonFinite { element } => write!(f, "{element} is not a finite number"),
             LoadError::ZeroAxis { joint } => {
                 write!(

@@ -12,9 +12,10 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use crate::Real;
 use crate::inertia::BodyInertia;
-use crate::load_error::{LoadError, LoadWarning};
+use crate::load_error::{DocumentLimit, LoadError, LoadWarning};
 use crate::model::{Drive, Joint, JointKind, JointLimits, Model};
 use crate::spatial::rpy_to_rotation;
+use crate::urdf_scan::{self, MESSAGE_CHARS, snippet};
 
 /// Which chain of the URDF tree to take. `None` picks the default: the root link as base, and
 /// as tip the end of the only moving chain below the base.
@@ -52,25 +53,125 @@ pub struct RobotDescription {
 /// Standard gravity, pointing down the base's z axis (the ROS convention).
 pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
+/// The largest link mass accepted [kg]: 10⁶ kg (1 000 t). The heaviest industrial arms weigh a
+/// few tonnes in all; a bound this far above keeps every product of masses, lengths and the
+/// velocities a caller may pass finite in `f64`, and refuses numbers like 1e300 that are no mass.
+pub const MAX_MASS: f64 = 1e6;
+
+/// The largest magnitude of an inertia tensor entry accepted [kg m²]: 10⁶, a 1 000 t body a
+/// metre across, where a large arm's links have hundreds to a few thousand.
+pub const MAX_INERTIA: f64 = 1e6;
+
+/// The largest magnitude of an origin coordinate accepted (joint and inertial `<origin xyz>`)
+/// [m]: 10³ m (1 km), where an arm's links are centimetres to metres long.
+pub const MAX_OFFSET: f64 = 1e3;
+
+/// The largest magnitude of an `<origin rpy>` angle accepted [rad]: 10³ (159 turns). Files
+/// write angles within a turn or two; beyond this the number is not an angle anyone meant.
+pub const MAX_ANGLE: f64 = 1e3;
+
+/// The largest `<dynamics>` friction [N m] or damping [N m s/rad] accepted: 10⁶, a hundred
+/// times the largest arm's joint torque.
+pub const MAX_FRICTION: f64 = 1e6;
+
+/// The text of a URDF file, read with the checks that keep a bad path from hanging or
+/// exhausting memory: only a regular file is opened (a FIFO would block forever, a device
+/// never end), one larger than [`MAX_URDF_BYTES`](crate::MAX_URDF_BYTES) by its metadata is
+/// refused unread, and the read itself stops after that many bytes (files in /proc report a
+/// size of 0 whatever they hold).
+pub fn read_urdf_file(path: impl AsRef<std::path::Path>) -> Result<String, LoadError> {
+    use std::io::Read;
+    let path = path.as_ref();
+    let shown = || path.display().to_string();
+    let io = |e: std::io::Error| LoadError::Io {
+        path: shown(),
+        message: e.to_string(),
+        kind: e.kind(),
+    };
+    let check = |meta: &std::fs::Metadata| -> Result<(), LoadError> {
+        if let Some(kind) = not_regular(&meta.file_type()) {
+            return Err(LoadError::NotAFile {
+                path: shown(),
+                kind,
+            });
+        }
+        if meta.len() > crate::MAX_URDF_BYTES as u64 {
+            return Err(LoadError::LimitExceeded {
+                limit: DocumentLimit::Bytes,
+                found: Some(meta.len()),
+                max: crate::MAX_URDF_BYTES as u64,
+            });
+        }
+        Ok(())
+    };
+    // Checked before opening (opening a FIFO blocks until a writer comes) and again on the
+    // opened file, in case the path was replaced in between.
+    check(&std::fs::metadata(path).map_err(io)?)?;
+    let file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    check(&meta)?;
+    let capacity = meta.len().min(crate::MAX_URDF_BYTES as u64) as usize;
+    let mut bytes = Vec::with_capacity(capacity);
+    file.take(crate::MAX_URDF_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() > crate::MAX_URDF_BYTES {
+        return Err(LoadError::LimitExceeded {
+            limit: DocumentLimit::Bytes,
+            found: None,
+            max: crate::MAX_URDF_BYTES as u64,
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| LoadError::NotUrdf {
+        message: format!(
+            "not UTF-8 text (an invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ),
+    })
+}
+
+/// What a non-regular file is, for the error; `None` for a regular file.
+fn not_regular(kind: &std::fs::FileType) -> Option<&'static str> {
+    if kind.is_file() {
+        return None;
+    }
+    if kind.is_dir() {
+        return Some("a directory");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_fifo() {
+            return Some("a FIFO (named pipe)");
+        }
+        if kind.is_char_device() {
+            return Some("a character device");
+        }
+        if kind.is_block_device() {
+            return Some("a block device");
+        }
+        if kind.is_socket() {
+            return Some("a socket");
+        }
+    }
+    Some("not a regular file")
+}
+
 impl RobotDescription {
-    /// Reads a URDF file.
+    /// Reads a URDF file (see [`read_urdf_file`] for what is refused before parsing).
     pub fn from_urdf_file(
         path: impl AsRef<std::path::Path>,
         selection: &ChainSelection<'_>,
     ) -> Result<Self, LoadError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| LoadError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str(&text, selection)
+        Self::from_urdf_str(&read_urdf_file(path)?, selection)
     }
 
-    /// Reads URDF text.
+    /// Reads URDF text. Its size, XML nesting depth and numbers of links and joints are
+    /// checked against the `MAX_URDF_*` limits before it is parsed.
     pub fn from_urdf_str(text: &str, selection: &ChainSelection<'_>) -> Result<Self, LoadError> {
-        check_root_is_robot(text)?;
+        urdf_scan::scan(text)?;
         let robot = urdf_rs::read_from_string(text).map_err(|e| LoadError::NotUrdf {
-            message: e.to_string(),
+            message: snippet(&e.to_string(), MESSAGE_CHARS),
         })?;
         Tree::new(&robot)?.chain(&robot, selection)
     }
@@ -111,39 +212,6 @@ impl<T: Real, const N: usize> Model<T, N> {
     }
 }
 
-/// urdf-rs reads any XML root as a robot; a URDF's root element must be `<robot>`.
-fn check_root_is_robot(text: &str) -> Result<(), LoadError> {
-    let mut rest = text.trim_start_matches('\u{feff}').trim_start();
-    // Skip the XML declaration, processing instructions, comments and a doctype.
-    loop {
-        let skip = if rest.starts_with("<?") {
-            rest.find("?>").map(|e| e + 2)
-        } else if rest.starts_with("<!--") {
-            rest.find("-->").map(|e| e + 3)
-        } else if rest.starts_with("<!") {
-            rest.find('>').map(|e| e + 1)
-        } else {
-            break;
-        };
-        match skip {
-            Some(n) => rest = rest[n..].trim_start(),
-            None => break,
-        }
-    }
-    let root_is_robot = rest
-        .strip_prefix("<robot")
-        .and_then(|r| r.chars().next())
-        .is_some_and(|c| c.is_whitespace() || c == '>' || c == '/');
-    if root_is_robot {
-        Ok(())
-    } else {
-        let found: String = rest.chars().take(40).collect();
-        Err(LoadError::NotUrdf {
-            message: format!("the root element must be <robot>, found {found:?}"),
-        })
-    }
-}
-
 /// The URDF's links and joints as a tree, by index.
 struct Tree<'r> {
     robot: &'r urdf_rs::Robot,
@@ -152,6 +220,8 @@ struct Tree<'r> {
     parent_joint: Vec<Option<usize>>,
     /// The joints whose parent each link is.
     child_joints: Vec<Vec<usize>>,
+    /// Does a movable joint hang anywhere below each link?
+    moves_below: Vec<bool>,
     root: usize,
 }
 
@@ -204,9 +274,47 @@ fn finite3(v: &[f64; 3], element: impl Fn() -> String) -> Result<Vector3<f64>, L
     }
 }
 
+/// `value`, if finite and of magnitude at most `bound`.
+fn bounded(
+    value: f64,
+    bound: f64,
+    unit: &'static str,
+    element: impl Fn() -> String,
+) -> Result<f64, LoadError> {
+    if !value.is_finite() {
+        return Err(LoadError::NonFinite { element: element() });
+    }
+    if value.abs() > bound {
+        return Err(LoadError::OutOfRange {
+            element: element(),
+            value,
+            bound,
+            unit,
+        });
+    }
+    Ok(value)
+}
+
+fn bounded3(
+    v: &[f64; 3],
+    bound: f64,
+    unit: &'static str,
+    element: impl Fn() -> String,
+) -> Result<Vector3<f64>, LoadError> {
+    let v = finite3(v, &element)?;
+    for x in v.iter() {
+        bounded(*x, bound, unit, &element)?;
+    }
+    Ok(v)
+}
+
 fn pose_of(p: &urdf_rs::Pose, element: impl Fn() -> String + Copy) -> Result<Pose, LoadError> {
-    let xyz = finite3(&p.xyz.0, || format!("{} <origin xyz>", element()))?;
-    let rpy = finite3(&p.rpy.0, || format!("{} <origin rpy>", element()))?;
+    let xyz = bounded3(&p.xyz.0, MAX_OFFSET, "m", || {
+        format!("{} <origin xyz>", element())
+    })?;
+    let rpy = bounded3(&p.rpy.0, MAX_ANGLE, "rad", || {
+        format!("{} <origin rpy>", element())
+    })?;
     Ok(Pose {
         rotation: rpy_to_rotation(rpy.x, rpy.y, rpy.z),
         translation: xyz,
@@ -268,11 +376,14 @@ impl<'r> Tree<'r> {
             });
         }
         let root = roots[0];
-        // Every link must hang below the root (no cycles).
+        // Every link must hang below the root (no cycles). Walked with a stack, not
+        // recursion: a chain as long as the file allows must not overflow a thread's stack.
         let mut seen = std::vec![false; n];
+        let mut order = Vec::with_capacity(n);
         let mut stack = std::vec![root];
         while let Some(l) = stack.pop() {
             seen[l] = true;
+            order.push(l);
             for &j in &child_joints[l] {
                 stack.push(link_index[robot.joints[j].child.link.as_str()]);
             }
@@ -285,11 +396,20 @@ impl<'r> Tree<'r> {
                 ),
             });
         }
+        // Children come after their parents in `order`, so backwards every child is done first.
+        let mut moves_below = std::vec![false; n];
+        for &l in order.iter().rev() {
+            moves_below[l] = child_joints[l].iter().any(|&j| {
+                let child = link_index[robot.joints[j].child.link.as_str()];
+                is_movable(&robot.joints[j].joint_type) || moves_below[child]
+            });
+        }
         Ok(Self {
             robot,
             link_index,
             parent_joint,
             child_joints,
+            moves_below,
             root,
         })
     }
@@ -302,49 +422,44 @@ impl<'r> Tree<'r> {
         self.link_index[self.robot.joints[joint].parent.link.as_str()]
     }
 
-    /// Does anything below `link` move?
-    fn has_motion(&self, link: usize) -> bool {
-        self.child_joints[link]
-            .iter()
-            .any(|&j| self.branch_moves(j))
-    }
-
+    /// Does the joint move, or anything below it?
     fn branch_moves(&self, joint: usize) -> bool {
-        is_movable(&self.robot.joints[joint].joint_type) || self.has_motion(self.child_of(joint))
+        is_movable(&self.robot.joints[joint].joint_type) || self.moves_below[self.child_of(joint)]
     }
 
-    /// The links where moving chains end, below `link`.
-    fn motion_leaves(&self, link: usize, out: &mut Vec<String>) {
-        let moving: Vec<usize> = self.child_joints[link]
+    /// The moving branches below `link`.
+    fn moving_children(&self, link: usize) -> Vec<usize> {
+        self.child_joints[link]
             .iter()
             .copied()
             .filter(|&j| self.branch_moves(j))
-            .collect();
-        if moving.is_empty() {
-            out.push(self.robot.links[link].name.clone());
+            .collect()
+    }
+
+    /// The links where moving chains end below `link`, depth first in file order.
+    fn motion_leaves(&self, link: usize) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut stack = std::vec![link];
+        while let Some(l) = stack.pop() {
+            let moving = self.moving_children(l);
+            if moving.is_empty() {
+                out.push(self.robot.links[l].name.clone());
+            }
+            stack.extend(moving.iter().rev().map(|&j| self.child_of(j)));
         }
-        for j in moving {
-            self.motion_leaves(self.child_of(j), out);
-        }
+        out
     }
 
     fn default_tip(&self, base: usize) -> Result<usize, LoadError> {
         let mut link = base;
         loop {
-            let moving: Vec<usize> = self.child_joints[link]
-                .iter()
-                .copied()
-                .filter(|&j| self.branch_moves(j))
-                .collect();
-            match moving.as_slice() {
+            match self.moving_children(link).as_slice() {
                 [] => return Ok(link),
                 [j] => link = self.child_of(*j),
                 _ => {
-                    let mut candidates = Vec::new();
-                    self.motion_leaves(link, &mut candidates);
                     return Err(LoadError::AmbiguousTip {
                         branch_link: self.robot.links[link].name.clone(),
-                        candidates,
+                        candidates: self.motion_leaves(link),
                     });
                 }
             }
@@ -409,7 +524,7 @@ impl<'r> Tree<'r> {
             link_names: Vec::new(),
             warnings: Vec::new(),
         };
-        builder.visit(base, None, Pose::identity())?;
+        builder.walk(base)?;
         if builder.bodies.is_empty() {
             return Err(LoadError::NoMovableJoints {
                 base: base_name,
@@ -440,59 +555,115 @@ struct ChainBuilder<'t, 'r> {
     warnings: Vec<LoadWarning>,
 }
 
-impl ChainBuilder<'_, '_> {
+/// A step of the walk below the base: a link to merge into a body, or a joint to cross.
+enum Step {
     /// `link` belongs to `body` and sits at `pose` in that body's frame.
-    fn visit(&mut self, link: usize, body: Option<usize>, pose: Pose) -> Result<(), LoadError> {
+    Link {
+        link: usize,
+        body: Option<usize>,
+        pose: Pose,
+    },
+    /// Joint `joint` hangs from a link of `body` placed at `pose` in that body's frame.
+    Joint {
+        joint: usize,
+        body: Option<usize>,
+        pose: Pose,
+    },
+}
+
+impl ChainBuilder<'_, '_> {
+    /// Visits every link and joint below `base`, depth first in file order (the order in which
+    /// inertias are summed). An explicit stack, not recursion: the walk is as deep as the
+    /// chain is long, and a thread's stack must not bound that.
+    fn walk(&mut self, base: usize) -> Result<(), LoadError> {
         let robot = self.tree.robot;
-        let inertia = self.link_inertia(&robot.links[link])?;
-        if let Some(b) = body {
-            let moved = inertia.transformed(&pose.rotation, &pose.translation);
-            self.bodies[b].body = self.bodies[b].body.added(&moved);
-        }
-        for &ji in &self.tree.child_joints[link] {
-            let j = &robot.joints[ji];
-            let child = self.tree.child_of(ji);
-            if let Some(kind) = unsupported_kind(&j.joint_type) {
-                return Err(LoadError::UnsupportedJoint {
-                    joint: j.name.clone(),
-                    kind,
-                });
-            }
-            let origin = pose.then(&pose_of(&j.origin, || format!("joint {:?}", j.name))?);
-            if self.on_path[ji] && is_movable(&j.joint_type) {
-                if let Some(m) = &j.mimic {
-                    return Err(LoadError::MimicJoint {
-                        joint: j.name.clone(),
-                        mimics: m.joint.clone(),
-                    });
+        let mut stack = std::vec![Step::Link {
+            link: base,
+            body: None,
+            pose: Pose::identity(),
+        }];
+        while let Some(step) = stack.pop() {
+            match step {
+                Step::Link { link, body, pose } => {
+                    let inertia = self.link_inertia(&robot.links[link])?;
+                    if let Some(b) = body {
+                        let moved = inertia.transformed(&pose.rotation, &pose.translation);
+                        self.bodies[b].body = self.bodies[b].body.added(&moved);
+                    }
+                    let joints = &self.tree.child_joints[link];
+                    stack.extend(joints.iter().rev().map(|&joint| Step::Joint {
+                        joint,
+                        body,
+                        pose,
+                    }));
                 }
-                let joint = self.joint(j, &origin)?;
-                self.bodies.push(joint);
-                self.joint_names.push(j.name.clone());
-                self.link_names.push(robot.links[child].name.clone());
-                self.visit(child, Some(self.bodies.len() - 1), Pose::identity())?;
-            } else {
-                if is_movable(&j.joint_type) {
-                    // Off the chain: rigid at q = 0, where a joint's motion is the identity.
-                    self.warnings.push(LoadWarning::LockedJoint {
-                        joint: j.name.clone(),
-                    });
+                Step::Joint { joint, body, pose } => {
+                    let step = self.cross(joint, body, &pose)?;
+                    stack.push(step);
                 }
-                self.visit(child, body, origin)?;
             }
         }
         Ok(())
     }
 
+    /// Crosses joint `ji` (hanging from a link of `body` at `pose`): a new body if it is a
+    /// movable joint of the chain, else its child is rigidly part of `body`.
+    fn cross(&mut self, ji: usize, body: Option<usize>, pose: &Pose) -> Result<Step, LoadError> {
+        let robot = self.tree.robot;
+        let j = &robot.joints[ji];
+        let child = self.tree.child_of(ji);
+        if let Some(kind) = unsupported_kind(&j.joint_type) {
+            return Err(LoadError::UnsupportedJoint {
+                joint: j.name.clone(),
+                kind,
+            });
+        }
+        let origin = pose.then(&pose_of(&j.origin, || format!("joint {:?}", j.name))?);
+        if self.on_path[ji] && is_movable(&j.joint_type) {
+            if let Some(m) = &j.mimic {
+                return Err(LoadError::MimicJoint {
+                    joint: j.name.clone(),
+                    mimics: m.joint.clone(),
+                });
+            }
+            let joint = self.joint(j, &origin)?;
+            self.bodies.push(joint);
+            self.joint_names.push(j.name.clone());
+            self.link_names.push(robot.links[child].name.clone());
+            Ok(Step::Link {
+                link: child,
+                body: Some(self.bodies.len() - 1),
+                pose: Pose::identity(),
+            })
+        } else {
+            if is_movable(&j.joint_type) {
+                // Off the chain: rigid at q = 0, where a joint's motion is the identity.
+                self.warnings.push(LoadWarning::LockedJoint {
+                    joint: j.name.clone(),
+                });
+            }
+            Ok(Step::Link {
+                link: child,
+                body,
+                pose: origin,
+            })
+        }
+    }
+
     fn joint(&mut self, j: &urdf_rs::Joint, origin: &Pose) -> Result<Joint<f64>, LoadError> {
         let element = |what: &str| format!("joint {:?} {what}", j.name);
         let axis = finite3(&j.axis.xyz.0, || element("<axis xyz>"))?;
-        let length = axis.norm();
-        if length == 0.0 {
+        // Scaled by the largest component first: the norm of (1e300, 0, 0) would overflow to
+        // infinity (and the axis divide to zero), that of (1e-300, 0, 0) underflow to zero.
+        let largest = axis.amax();
+        if largest == 0.0 {
             return Err(LoadError::ZeroAxis {
                 joint: j.name.clone(),
             });
         }
+        let scaled = axis / largest;
+        let direction = scaled / scaled.norm();
+        let length = largest * scaled.norm();
         if (length - 1.0).abs() > 1e-12 {
             self.warnings.push(LoadWarning::AxisNormalised {
                 joint: j.name.clone(),
@@ -517,11 +688,30 @@ impl ChainBuilder<'_, '_> {
                 });
             }
         }
+        for (limit, value) in [("effort", l.effort), ("velocity", l.velocity)] {
+            // `-0` is zero (unknown), not negative.
+            if value < 0.0 {
+                return Err(LoadError::NegativeLimit {
+                    joint: j.name.clone(),
+                    limit,
+                    value,
+                });
+            }
+        }
+        // A continuous joint has no position limits: the file's (often absent, read as 0) are
+        // not used.
+        if !continuous && l.lower > l.upper {
+            return Err(LoadError::InvertedLimits {
+                joint: j.name.clone(),
+                lower: l.lower,
+                upper: l.upper,
+            });
+        }
         let mut limits = JointLimits {
             lower: l.lower,
             upper: l.upper,
-            velocity: Some(l.velocity.abs()),
-            effort: Some(l.effort.abs()),
+            velocity: Some(l.velocity),
+            effort: Some(l.effort),
         };
         if continuous {
             limits.lower = f64::NEG_INFINITY;
@@ -551,13 +741,19 @@ impl ChainBuilder<'_, '_> {
                     joint: j.name.clone(),
                 });
             }
+            bounded(d.friction, MAX_FRICTION, "N m", || {
+                element("<dynamics friction>")
+            })?;
+            bounded(d.damping, MAX_FRICTION, "N m s/rad", || {
+                element("<dynamics damping>")
+            })?;
             drive.coulomb = d.friction;
             drive.viscous = d.damping;
         }
         Ok(Joint {
             kind,
             continuous,
-            axis: axis / length,
+            axis: direction,
             rotation: origin.rotation,
             translation: origin.translation,
             limits,
@@ -582,13 +778,14 @@ impl ChainBuilder<'_, '_> {
                 mass,
             });
         }
+        bounded(mass, MAX_MASS, "kg", || element("<mass value>"))?;
         let i = &inertial.inertia;
         let entries = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
-        if let Some(k) = entries.iter().position(|x| !x.is_finite()) {
-            let names = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"];
-            return Err(LoadError::NonFinite {
-                element: element(&format!("<inertia {}>", names[k])),
-            });
+        let names = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"];
+        for (value, name) in entries.iter().zip(names) {
+            bounded(*value, MAX_INERTIA, "kg m²", || {
+                element(&format!("<inertia {name}>"))
+            })?;
         }
         let frame = pose_of(&inertial.origin, || {
             format!("link {:?} <inertial>", link.name)
