@@ -17,10 +17,11 @@ use quick_xml::reader::Reader;
 
 use crate::load_error::{DocumentLimit, LoadError};
 
-/// The largest URDF text read [bytes]: 16 MiB. Arm URDFs are 8 to 25 kB (meshes live in
-/// separate files), so this is a thousand times more; urdf-rs holds several copies of the
-/// document and takes about half a second and 130 MB for one this large.
-pub const MAX_URDF_BYTES: usize = 16 << 20;
+/// The largest URDF text read [bytes]: 64 MiB, the bench's limit for a `--urdf` file too. Arm
+/// URDFs are 8 to 25 kB (meshes live in separate files). urdf-rs holds several copies of the
+/// document: one this large in comments or attribute text takes it 2 to 3 s and 500 MB; the
+/// element and attribute limits below bound the costlier kind of content.
+pub const MAX_URDF_BYTES: usize = 64 << 20;
 
 /// The most XML elements accepted: 131 072. An arm's URDF has 150 to 350; [`MAX_URDF_LINKS`]
 /// links described in full (visual, collision, inertial, a joint each) about 80 000. urdf-rs
