@@ -49,7 +49,9 @@ class Model:
     """
 
     @staticmethod
-    def from_urdf(path: _Path, base: Optional[str] = None, tip: Optional[str] = None) -> "Model": ...
+    def from_urdf(
+        path: Union[_Path, bytes, "os.PathLike[bytes]"], base: Optional[str] = None, tip: Optional[str] = None
+    ) -> "Model": ...
     @staticmethod
     def from_urdf_string(text: str, base: Optional[str] = None, tip: Optional[str] = None) -> "Model": ...
     @staticmethod

@@ -3,7 +3,9 @@
 //! references swapped) must give `Ok` or a typed `Err`, and a model that loads must evaluate.
 //!
 //! `cargo test` runs 1500 cases; a long campaign is `ZEROG_FUZZ_CASES=200000 cargo test
-//! --release -p zerog-dynamics --test urdf_fuzz` (BENCHMARKS.md records the last one).
+//! --release -p zerog-dynamics --test urdf_fuzz` (BENCHMARKS.md records the last one). The
+//! command `cargo run --release -p zerog-dynamics --example fuzz_urdf -- --cases N` adds deep
+//! nesting, long chains, duplicated elements and extreme numbers, on a 2 MiB stack.
 
 mod common;
 

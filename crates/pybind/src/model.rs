@@ -9,8 +9,8 @@ use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat};
 use zerog_dynamics::{
-    ChainSelection, DEFAULT_ROBOT_URDF, JointKind, JointLimits, PARAMETER_NAMES,
-    PARAMETERS_PER_LINK, RobotDescription,
+    ChainSelection, DEFAULT_ROBOT_URDF, JointKind, JointLimits, LoadError, PARAMETER_NAMES,
+    PARAMETERS_PER_LINK, RobotDescription, read_urdf_file,
 };
 use zerog_record::urdf_sha256;
 
@@ -37,6 +37,14 @@ pub(crate) struct ChainInfo {
 pub struct PyModel {
     pub(crate) inner: Box<dyn AnyModel>,
     pub(crate) info: Arc<ChainInfo>,
+}
+
+/// A path given as `str`, `bytes` or `os.PathLike`, as Python's own file functions take it:
+/// `os.fsdecode` gives the `str` (bytes decoded as the file system does, undecodable bytes kept
+/// as surrogate escapes), from which pyo3 recovers the exact bytes.
+fn fs_path(path: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
+    let decoded = path.py().import("os")?.call_method1("fsdecode", (path,))?;
+    decoded.extract()
 }
 
 impl PyModel {
@@ -153,21 +161,19 @@ impl PyModel {
 #[pymethods]
 impl PyModel {
     /// Loads the chain of a URDF file from `base` to `tip` (default: the root link, and the
-    /// end of the only moving chain).
+    /// end of the only moving chain). `path` is a `str`, `bytes` or `os.PathLike`; what is not
+    /// a regular file, or is larger than the loader's limit, is refused before it is read.
     #[staticmethod]
     #[pyo3(signature = (path, base=None, tip=None))]
-    fn from_urdf(path: PathBuf, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
+    fn from_urdf(path: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
+        let path = fs_path(path)?;
         guard(|| {
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                let message = format!(
-                    "cannot read URDF file {:?}: {e}",
-                    path.display().to_string()
-                );
-                if e.kind() == std::io::ErrorKind::NotFound {
-                    PyFileNotFoundError::new_err(message)
-                } else {
-                    pyo3::exceptions::PyOSError::new_err(message)
-                }
+            let text = read_urdf_file(&path).map_err(|e| match &e {
+                LoadError::Io {
+                    kind: std::io::ErrorKind::NotFound,
+                    ..
+                } => PyFileNotFoundError::new_err(e.to_string()),
+                _ => load_error(e),
             })?;
             Self::load(&text, base, tip)
         })
