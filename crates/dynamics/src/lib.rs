@@ -69,8 +69,8 @@ pub use default_robot::{DEFAULT_ROBOT_NAME, DEFAULT_ROBOT_URDF, default_robot_de
 pub use load_error::{DocumentLimit, LoadError, LoadWarning};
 #[cfg(feature = "std")]
 pub use urdf::{
-    ChainSelection, MAX_ANGLE, MAX_FRICTION, MAX_INERTIA, MAX_MASS, MAX_OFFSET, RobotDescription,
-    STANDARD_GRAVITY, read_urdf_file,
+    ChainSelection, MAX_URDF_ANGLE, MAX_URDF_FRICTION, MAX_URDF_INERTIA, MAX_URDF_MASS,
+    MAX_URDF_OFFSET, RobotDescription, STANDARD_GRAVITY, read_urdf_file,
 };
 #[cfg(feature = "std")]
 pub use urdf_scan::{

@@ -56,23 +56,23 @@ pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 /// The largest link mass accepted [kg]: 10⁶ kg (1 000 t). The heaviest industrial arms weigh a
 /// few tonnes in all; a bound this far above keeps every product of masses, lengths and the
 /// velocities a caller may pass finite in `f64`, and refuses numbers like 1e300 that are no mass.
-pub const MAX_MASS: f64 = 1e6;
+pub const MAX_URDF_MASS: f64 = 1e6;
 
 /// The largest magnitude of an inertia tensor entry accepted [kg m²]: 10⁶, a 1 000 t body a
 /// metre across, where a large arm's links have hundreds to a few thousand.
-pub const MAX_INERTIA: f64 = 1e6;
+pub const MAX_URDF_INERTIA: f64 = 1e6;
 
 /// The largest magnitude of an origin coordinate accepted (joint and inertial `<origin xyz>`)
 /// [m]: 10³ m (1 km), where an arm's links are centimetres to metres long.
-pub const MAX_OFFSET: f64 = 1e3;
+pub const MAX_URDF_OFFSET: f64 = 1e3;
 
 /// The largest magnitude of an `<origin rpy>` angle accepted [rad]: 10³ (159 turns). Files
 /// write angles within a turn or two; beyond this the number is not an angle anyone meant.
-pub const MAX_ANGLE: f64 = 1e3;
+pub const MAX_URDF_ANGLE: f64 = 1e3;
 
 /// The largest `<dynamics>` friction [N m] or damping [N m s/rad] accepted: 10⁶, a hundred
 /// times the largest arm's joint torque.
-pub const MAX_FRICTION: f64 = 1e6;
+pub const MAX_URDF_FRICTION: f64 = 1e6;
 
 /// The text of a URDF file, read with the checks that keep a bad path from hanging or
 /// exhausting memory: only a regular file is opened (a FIFO would block forever, a device
@@ -309,10 +309,10 @@ fn bounded3(
 }
 
 fn pose_of(p: &urdf_rs::Pose, element: impl Fn() -> String + Copy) -> Result<Pose, LoadError> {
-    let xyz = bounded3(&p.xyz.0, MAX_OFFSET, "m", || {
+    let xyz = bounded3(&p.xyz.0, MAX_URDF_OFFSET, "m", || {
         format!("{} <origin xyz>", element())
     })?;
-    let rpy = bounded3(&p.rpy.0, MAX_ANGLE, "rad", || {
+    let rpy = bounded3(&p.rpy.0, MAX_URDF_ANGLE, "rad", || {
         format!("{} <origin rpy>", element())
     })?;
     Ok(Pose {
@@ -741,10 +741,10 @@ impl ChainBuilder<'_, '_> {
                     joint: j.name.clone(),
                 });
             }
-            bounded(d.friction, MAX_FRICTION, "N m", || {
+            bounded(d.friction, MAX_URDF_FRICTION, "N m", || {
                 element("<dynamics friction>")
             })?;
-            bounded(d.damping, MAX_FRICTION, "N m s/rad", || {
+            bounded(d.damping, MAX_URDF_FRICTION, "N m s/rad", || {
                 element("<dynamics damping>")
             })?;
             drive.coulomb = d.friction;
@@ -778,12 +778,12 @@ impl ChainBuilder<'_, '_> {
                 mass,
             });
         }
-        bounded(mass, MAX_MASS, "kg", || element("<mass value>"))?;
+        bounded(mass, MAX_URDF_MASS, "kg", || element("<mass value>"))?;
         let i = &inertial.inertia;
         let entries = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
         let names = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"];
         for (value, name) in entries.iter().zip(names) {
-            bounded(*value, MAX_INERTIA, "kg m²", || {
+            bounded(*value, MAX_URDF_INERTIA, "kg m²", || {
                 element(&format!("<inertia {name}>"))
             })?;
         }

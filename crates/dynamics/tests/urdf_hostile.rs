@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use zerog_dynamics::nalgebra::SVector;
 use zerog_dynamics::{
-    ChainSelection, DocumentLimit, LoadError, MAX_INERTIA, MAX_MASS, MAX_URDF_ATTRIBUTES,
-    MAX_URDF_BYTES, MAX_URDF_DEPTH, MAX_URDF_ELEMENTS, MAX_URDF_JOINTS, MAX_URDF_LINKS, Model,
+    ChainSelection, DocumentLimit, LoadError, MAX_URDF_ATTRIBUTES, MAX_URDF_BYTES, MAX_URDF_DEPTH,
+    MAX_URDF_ELEMENTS, MAX_URDF_INERTIA, MAX_URDF_JOINTS, MAX_URDF_LINKS, MAX_URDF_MASS, Model,
     RobotDescription, Workspace, rnea,
 };
 
@@ -415,11 +415,11 @@ fn values_at_the_bounds_load_and_give_finite_dynamics() {
     let text = chain(4, |_| true)
         .replace(
             r#"<mass value="1"/>"#,
-            &format!(r#"<mass value="{MAX_MASS}"/>"#),
+            &format!(r#"<mass value="{MAX_URDF_MASS}"/>"#),
         )
-        .replace(r#"ixx="0.1""#, &format!(r#"ixx="{MAX_INERTIA}""#))
-        .replace(r#"iyy="0.1""#, &format!(r#"iyy="{MAX_INERTIA}""#))
-        .replace(r#"izz="0.1""#, &format!(r#"izz="{MAX_INERTIA}""#))
+        .replace(r#"ixx="0.1""#, &format!(r#"ixx="{MAX_URDF_INERTIA}""#))
+        .replace(r#"iyy="0.1""#, &format!(r#"iyy="{MAX_URDF_INERTIA}""#))
+        .replace(r#"izz="0.1""#, &format!(r#"izz="{MAX_URDF_INERTIA}""#))
         .replace(
             r#"<origin xyz="0 0 0.01"/>"#,
             r#"<origin xyz="1000 -1000 1000" rpy="1000 -1000 1000"/>"#,
