@@ -16,13 +16,21 @@ pub enum RecordError {
         /// The operating system's message.
         message: String,
     },
+    /// The path names something other than a regular file: a directory, a FIFO, a device.
+    NotAFile {
+        /// The path as given.
+        path: String,
+        /// What it is, e.g. `a directory`.
+        kind: &'static str,
+    },
     /// The file does not start with the MCAP magic bytes.
     NotMcap {
         /// The path as given.
         path: String,
     },
     /// The MCAP structure is damaged (a bad CRC, a record that does not parse) before its end:
-    /// not a file cut short, which reads up to its last complete chunk.
+    /// not a file cut short, which reads up to its last complete chunk. A read that accepts
+    /// gaps returns the record with its [`damage`](crate::Record::damage) listed instead.
     Corrupt {
         /// The path as given.
         path: String,
@@ -91,6 +99,10 @@ impl core::fmt::Display for RecordError {
         match self {
             RecordError::FileNotFound { path } => write!(f, "no such record file: {path:?}"),
             RecordError::Io { path, message } => write!(f, "{path:?}: {message}"),
+            RecordError::NotAFile { path, kind } => write!(
+                f,
+                "{path:?} is {kind}, not a record file (expected a regular file)"
+            ),
             RecordError::NotMcap { path } => write!(
                 f,
                 "{path:?} is not an MCAP file (expected the MCAP magic bytes at its start)"
@@ -112,7 +124,7 @@ impl core::fmt::Display for RecordError {
             ),
             RecordError::UnsupportedFormat { found, expected } => write!(
                 f,
-                "record format {found:?} is not supported: expected {expected:?}"
+                "record format {found} is not supported: expected {expected:?}"
             ),
             RecordError::BadMessage {
                 topic,
@@ -140,6 +152,21 @@ impl core::fmt::Display for RecordError {
 }
 
 impl std::error::Error for RecordError {}
+
+/// `text` from a file, as a short escaped snippet: what an error may quote of a file's content.
+pub(crate) fn snippet(text: &str) -> String {
+    const MAX: usize = 60;
+    let escaped: String = text
+        .chars()
+        .take(MAX)
+        .flat_map(char::escape_debug)
+        .collect();
+    if text.chars().nth(MAX).is_some() {
+        format!("\"{escaped}…\"")
+    } else {
+        format!("\"{escaped}\"")
+    }
+}
 
 impl RecordError {
     /// The error of an I/O operation on `path`, keeping "not found" apart (Python raises

@@ -7,12 +7,16 @@
 //!
 //! The servo step never writes: it pushes a [`StepSample`] into a preallocated
 //! [`StepBuffer`], and a [`RecordWriter`] drains it on another thread or between steps.
-//! A run that crashes leaves a file whose complete chunks [`read_record`] still reads.
+//! A run that crashes leaves a file whose complete chunks [`read_record`] still reads; a
+//! damaged file is refused, or with [`ReadOptions::accept_gaps`] read with every damaged part
+//! listed in [`Record::damage`].
 #![warn(missing_docs)]
 
 mod channels;
 mod csv;
+mod damage;
 mod error;
+mod mcap_scan;
 mod metadata;
 mod reader;
 mod record;
@@ -24,9 +28,13 @@ pub use channels::{
     SCHEMA_ENCODING, Values,
 };
 pub use csv::{read_csv, write_csv};
+pub use damage::{DamagedSpan, describe as describe_damage};
 pub use error::RecordError;
+pub use mcap_scan::MAX_CHUNK_BYTES;
 pub use metadata::{RunMetadata, urdf_sha256};
-pub use reader::{read_record, read_record_bytes};
+pub use reader::{
+    ReadOptions, read_record, read_record_bytes, read_record_bytes_with, read_record_with,
+};
 pub use record::{CommandLog, JointStateLog, Record, ReferenceLog, StatusLog, by_joint};
 pub use step_buffer::{SampleFault, StepBuffer, StepDrain, StepSample, step_buffer};
 pub use writer::{RecordWriter, WriterOptions};

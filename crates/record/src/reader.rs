@@ -1,91 +1,196 @@
 //! Reading a record from an MCAP file, front to back (no index needed), so a file whose end a
-//! crash cut off still reads up to its last complete chunk. Chunk CRCs are checked: damage
-//! inside the file is an error, not silently wrong numbers.
+//! crash cut off still reads up to its last complete chunk. Every CRC the file carries is
+//! checked and every damaged or skipped part is reported: by default as an error, or, when the
+//! caller accepts gaps, as the record's [`damage`](Record::damage) list.
 
+use std::io::Read;
 use std::path::Path;
 
-use mcap::read::{Options, RawMessageStream};
 use serde::de::DeserializeOwned;
 
 use crate::channels::{
     Channel, Command, ControllerStatus, FORMAT, JointState, MESSAGE_ENCODING, Reference,
     SCHEMA_ENCODING, Values,
 };
-use crate::error::RecordError;
+use crate::damage::{DamagedSpan, describe};
+use crate::error::{RecordError, snippet};
+use crate::mcap_scan::{ChannelDef, scan};
 use crate::metadata::RunMetadata;
 use crate::record::{CommandLog, JointStateLog, Record, ReferenceLog, StatusLog};
 
-/// Reads the record at `path`.
-pub fn read_record(path: impl AsRef<Path>) -> Result<Record, RecordError> {
-    let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| RecordError::io(path, &e))?;
-    read_record_bytes(&bytes, &path.display().to_string())
+/// How a read treats a damaged file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// Return a damaged record with its damage listed in [`Record::damage`] instead of
+    /// refusing it with [`RecordError::Corrupt`]. A file cut short is read either way (its
+    /// [`truncated`](Record::truncated) flag set).
+    pub accept_gaps: bool,
 }
 
-/// Reads a record from the bytes of an MCAP file; `name` is used in error messages.
+/// Reads the record at `path`, refusing a damaged one ([`RecordError::Corrupt`] names every
+/// damaged part).
+pub fn read_record(path: impl AsRef<Path>) -> Result<Record, RecordError> {
+    read_record_with(path, &ReadOptions::default())
+}
+
+/// Reads the record at `path` as `options` say.
+pub fn read_record_with(
+    path: impl AsRef<Path>,
+    options: &ReadOptions,
+) -> Result<Record, RecordError> {
+    let path = path.as_ref();
+    let bytes = read_regular_file(path)?;
+    read_record_bytes_with(&bytes, &path.display().to_string(), options)
+}
+
+/// Reads a record from the bytes of an MCAP file, refusing a damaged one; `name` is used in
+/// error messages.
 pub fn read_record_bytes(bytes: &[u8], name: &str) -> Result<Record, RecordError> {
+    read_record_bytes_with(bytes, name, &ReadOptions::default())
+}
+
+/// What `path` is when it is not a regular file.
+pub(crate) fn special_kind(file_type: std::fs::FileType) -> Option<&'static str> {
+    if file_type.is_file() {
+        return None;
+    }
+    if file_type.is_dir() {
+        return Some("a directory");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if file_type.is_fifo() {
+            return Some("a FIFO (named pipe)");
+        }
+        if file_type.is_char_device() {
+            return Some("a character device");
+        }
+        if file_type.is_block_device() {
+            return Some("a block device");
+        }
+        if file_type.is_socket() {
+            return Some("a socket");
+        }
+    }
+    Some("not a regular file")
+}
+
+/// Refuses a path that exists and is not a regular file (what the writer checks before
+/// creating its file: opening a FIFO for writing would wait for a reader forever).
+pub(crate) fn refuse_special(path: &Path) -> Result<(), RecordError> {
+    match std::fs::metadata(path) {
+        Ok(meta) => match special_kind(meta.file_type()) {
+            Some(kind) => Err(RecordError::NotAFile {
+                path: path.display().to_string(),
+                kind,
+            }),
+            None => Ok(()),
+        },
+        Err(_) => Ok(()),
+    }
+}
+
+/// The bytes of the regular file at `path`. A FIFO, a device or a directory is refused before
+/// it is read (a FIFO would block, `/dev/zero` never end); the file is opened without blocking
+/// and checked again once open, so what is read is what was checked.
+fn read_regular_file(path: &Path) -> Result<Vec<u8>, RecordError> {
+    let io = |e: std::io::Error| RecordError::io(path, &e);
+    refuse_special(path)?;
+    let mut open = std::fs::OpenOptions::new();
+    open.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        open.custom_flags(libc::O_NONBLOCK);
+    }
+    let mut file = open.open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if let Some(kind) = special_kind(meta.file_type()) {
+        return Err(RecordError::NotAFile {
+            path: path.display().to_string(),
+            kind,
+        });
+    }
+    let mut bytes = Vec::new();
+    bytes
+        .try_reserve_exact(usize::try_from(meta.len()).unwrap_or(usize::MAX))
+        .map_err(|_| RecordError::Io {
+            path: path.display().to_string(),
+            message: format!("a file of {} bytes does not fit in memory", meta.len()),
+        })?;
+    file.read_to_end(&mut bytes).map_err(io)?;
+    Ok(bytes)
+}
+
+/// Reads a record from the bytes of an MCAP file as `options` say; `name` is used in error
+/// messages.
+pub fn read_record_bytes_with(
+    bytes: &[u8],
+    name: &str,
+    options: &ReadOptions,
+) -> Result<Record, RecordError> {
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(RecordError::NotMcap { path: name.into() });
     }
-    // A complete MCAP file ends with the magic too; without it the file was cut short and the
-    // error the stream reports at the cut is the expected end of what can be read.
-    let complete = bytes.len() >= 2 * mcap::MAGIC.len() && bytes.ends_with(mcap::MAGIC);
-    let corrupt = |e: mcap::McapError| RecordError::Corrupt {
+    let scan = scan(bytes);
+    let corrupt = |message: String| RecordError::Corrupt {
         path: name.into(),
-        message: e.to_string(),
+        message,
     };
-    let mut stream = RawMessageStream::new_with_options(bytes, Options::ValidateChunkCrcs.into())
-        .map_err(corrupt)?;
     let mut messages = Messages::default();
-    let mut truncated = false;
-    let mut checked = [false; Channel::ALL.len()];
-    loop {
-        let message = match stream.next() {
-            None => break,
-            Some(Ok(m)) => m,
-            Some(Err(_)) if !complete => {
-                truncated = true;
-                break;
-            }
-            Some(Err(e)) => return Err(corrupt(e)),
-        };
-        let Some(channel) = stream.get_channel(message.header.channel_id) else {
-            return Err(RecordError::Corrupt {
-                path: name.into(),
-                message: format!(
-                    "message on channel {} before its channel record",
-                    message.header.channel_id
-                ),
-            });
-        };
-        // Other tools' topics may share the file; zerog reads its own.
-        let Some(kind) = Channel::from_topic(&channel.topic) else {
-            continue;
-        };
-        if !checked[kind as usize] {
-            check_schema(kind, &channel)?;
-            checked[kind as usize] = true;
-        }
-        messages.push(kind, message.header.log_time, message.data.into_owned());
-    }
-    // A channel record without messages still counts as the channel being there.
-    let mut present = checked;
-    for id in 0..=u16::MAX {
-        if let Some(c) = stream.get_channel(id)
-            && let Some(kind) = Channel::from_topic(&c.topic)
-        {
-            check_schema(kind, &c)?;
+    let mut present = [false; Channel::ALL.len()];
+    for channel in scan.channels.values() {
+        if let Some(kind) = Channel::from_topic(&channel.topic) {
+            check_schema(kind, channel)?;
             present[kind as usize] = true;
         }
     }
-    messages.into_record(&present, truncated)
+    for m in &scan.messages {
+        // Other tools' topics may share the file; zerog reads its own.
+        let Some(kind) = scan
+            .channels
+            .get(&m.channel_id)
+            .and_then(|c| Channel::from_topic(&c.topic))
+        else {
+            continue;
+        };
+        messages.push(kind, m.log_time, &m.data);
+    }
+    let damaged = !scan.gaps.is_empty();
+    let record = messages.into_record(&present, scan.truncated);
+    // Without the metadata nothing can be said in record time: a damaged file whose record
+    // cannot be built names its damage, not only the missing piece.
+    let mut record = match record {
+        Ok(r) => r,
+        Err(e) if damaged => {
+            let start = 0;
+            let spans: Vec<DamagedSpan> = scan
+                .gaps
+                .into_iter()
+                .map(|g| DamagedSpan::from_gap(g, &scan.messages, start))
+                .collect();
+            return Err(corrupt(format!("{e}, and it has {}", describe(&spans))));
+        }
+        Err(e) => return Err(e),
+    };
+    let start = record.metadata.start_time_ns;
+    record.damage = scan
+        .gaps
+        .into_iter()
+        .map(|g| DamagedSpan::from_gap(g, &scan.messages, start))
+        .collect();
+    if damaged && !options.accept_gaps {
+        return Err(corrupt(describe(&record.damage)));
+    }
+    Ok(record)
 }
 
-fn check_schema(kind: Channel, channel: &mcap::Channel<'_>) -> Result<(), RecordError> {
+fn check_schema(kind: Channel, channel: &ChannelDef) -> Result<(), RecordError> {
     let (name, encoding) = channel
         .schema
         .as_ref()
-        .map(|s| (s.name.as_str(), s.encoding.as_str()))
+        .map(|(n, e)| (n.as_str(), e.as_str()))
         .unwrap_or(("(none)", "(none)"));
     if name == kind.schema_name()
         && encoding == SCHEMA_ENCODING
@@ -96,8 +201,10 @@ fn check_schema(kind: Channel, channel: &mcap::Channel<'_>) -> Result<(), Record
         Err(RecordError::UnknownSchema {
             topic: kind.topic().into(),
             found: format!(
-                "{name:?} ({encoding} schema, {} messages)",
-                channel.message_encoding
+                "{} ({} schema, {} messages)",
+                snippet(name),
+                snippet(encoding),
+                snippet(&channel.message_encoding)
             ),
             expected: format!(
                 "{:?} ({SCHEMA_ENCODING} schema, {MESSAGE_ENCODING} messages)",
@@ -109,12 +216,12 @@ fn check_schema(kind: Channel, channel: &mcap::Channel<'_>) -> Result<(), Record
 
 /// The raw messages of each zerog channel, in file order: (log time, JSON).
 #[derive(Default)]
-struct Messages {
-    by_channel: [Vec<(u64, Vec<u8>)>; Channel::ALL.len()],
+struct Messages<'a> {
+    by_channel: [Vec<(u64, &'a [u8])>; Channel::ALL.len()],
 }
 
-impl Messages {
-    fn push(&mut self, channel: Channel, log_time: u64, data: Vec<u8>) {
+impl<'a> Messages<'a> {
+    fn push(&mut self, channel: Channel, log_time: u64, data: &'a [u8]) {
         self.by_channel[channel as usize].push((log_time, data));
     }
 
@@ -128,10 +235,18 @@ impl Messages {
             topic: c.topic().into(),
         };
         let (_, first) = metadata.first().ok_or(missing(Channel::Metadata))?;
+        // The writer writes one: another is a damaged record read as a metadata message.
+        if metadata.len() > 1 {
+            return Err(RecordError::BadMessage {
+                topic: Channel::Metadata.topic().into(),
+                index: 1,
+                message: format!("{} metadata messages, expected one", metadata.len()),
+            });
+        }
         let metadata: RunMetadata = parse(Channel::Metadata, 0, first)?;
         if metadata.format != FORMAT {
             return Err(RecordError::UnsupportedFormat {
-                found: metadata.format,
+                found: snippet(&metadata.format),
                 expected: FORMAT,
             });
         }
@@ -155,7 +270,7 @@ impl Messages {
         record.truncated = truncated;
         record.joint_state = decode(&joint_state, dof, start_ns)?;
         // An optional channel is there if anything was logged on it.
-        let some_if_logged = |m: &[(u64, Vec<u8>)]| !m.is_empty();
+        let some_if_logged = |m: &[(u64, &[u8])]| !m.is_empty();
         if some_if_logged(&reference) {
             record.reference = Some(decode(&reference, dof, start_ns)?);
         }
@@ -174,10 +289,15 @@ fn parse<M: DeserializeOwned>(
     index: usize,
     data: &[u8],
 ) -> Result<M, RecordError> {
+    // serde_json's message may quote the offending value: only a short escaped snippet of it.
     serde_json::from_slice(data).map_err(|e| RecordError::BadMessage {
         topic: channel.topic().into(),
         index,
-        message: format!("does not match schema {}: {e}", channel.schema_name()),
+        message: format!(
+            "does not match schema {}: {}",
+            channel.schema_name(),
+            snippet(&e.to_string())
+        ),
     })
 }
 
@@ -201,7 +321,7 @@ fn lengths(dof: usize, signals: &[(&str, usize)]) -> Result<(), String> {
 }
 
 fn decode<L: ChannelLog>(
-    messages: &[(u64, Vec<u8>)],
+    messages: &[(u64, &[u8])],
     dof: usize,
     start_ns: u64,
 ) -> Result<L, RecordError> {

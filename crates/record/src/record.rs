@@ -3,6 +3,7 @@
 //! twice.
 
 use crate::channels::{ControllerStatus, Fault};
+use crate::damage::DamagedSpan;
 use crate::error::RecordError;
 use crate::metadata::RunMetadata;
 
@@ -93,6 +94,9 @@ pub struct Record {
     /// `true` if the file ended before its MCAP end (a run that crashed): what is here is the
     /// complete part.
     pub truncated: bool,
+    /// The damaged or skipped parts of the file, in file order: empty for an intact file. Only
+    /// a read that accepts gaps returns a record with damage; by default it is an error.
+    pub damage: Vec<DamagedSpan>,
 }
 
 impl Record {
@@ -105,7 +109,18 @@ impl Record {
             command: None,
             status: None,
             truncated: false,
+            damage: Vec::new(),
         }
+    }
+
+    /// `true` if part of the file was damaged or skipped (see [`damage`](Self::damage)).
+    pub fn is_damaged(&self) -> bool {
+        !self.damage.is_empty()
+    }
+
+    /// `true` if data may be missing: the file was cut short or damaged.
+    pub fn data_lost(&self) -> bool {
+        self.truncated || self.is_damaged()
     }
 
     /// The number of joints.

@@ -16,7 +16,9 @@ use crate::channels::{
     Channel, Command, ControllerStatus, JointState, MESSAGE_ENCODING, Reference, SCHEMA_ENCODING,
 };
 use crate::error::RecordError;
+use crate::mcap_scan::MAX_CHUNK_BYTES;
 use crate::metadata::RunMetadata;
+use crate::reader::refuse_special;
 use crate::record::Record;
 
 /// How the writer lays out the file.
@@ -78,6 +80,21 @@ impl RecordWriter {
                 expected: "a positive flush interval and chunk size".into(),
             });
         }
+        // A chunk closes after the message that passes the target: half the reader's limit
+        // leaves room for it, so the writer never writes a chunk the reader refuses.
+        if options.chunk_size > MAX_CHUNK_BYTES / 2 {
+            return Err(RecordError::InvalidArgument {
+                what: "writer options chunk_size".into(),
+                expected: format!(
+                    "at most {} bytes (the reader refuses chunks above {} MiB), got {}",
+                    MAX_CHUNK_BYTES / 2,
+                    MAX_CHUNK_BYTES >> 20,
+                    options.chunk_size
+                ),
+            });
+        }
+        // A FIFO opened for writing would wait for a reader forever; a device is no record.
+        refuse_special(&path)?;
         let file = File::create(&path).map_err(|e| RecordError::io(&path, &e))?;
         let write_options = mcap::WriteOptions::new()
             .compression(options.compress.then_some(mcap::Compression::Zstd))
