@@ -164,11 +164,15 @@ pub fn read_record_bytes_with(
     let mut record = match record {
         Ok(r) => r,
         Err(e) if damaged => {
-            let start = 0;
+            // No run start to put times in record time: the spans say where, not when.
             let spans: Vec<DamagedSpan> = scan
                 .gaps
                 .into_iter()
-                .map(|g| DamagedSpan::from_gap(g, &scan.messages, start))
+                .map(|g| DamagedSpan {
+                    start_ns: None,
+                    end_ns: None,
+                    ..DamagedSpan::from_gap(g, &scan.messages, 0)
+                })
                 .collect();
             return Err(corrupt(format!("{e}, and it has {}", describe(&spans))));
         }
