@@ -50,6 +50,7 @@ from ._native import (
 from .records import (
     FORMAT,
     CommandLog,
+    DamagedSpan,
     JointStateLog,
     Record,
     RecordWriter,
@@ -72,6 +73,7 @@ __all__ = [
     "PARAMETER_NAMES",
     "CascadedPdPlus",
     "CommandLog",
+    "DamagedSpan",
     "ComputedTorque",
     "ConfigError",
     "ConsistentEstimate",

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 
 from . import _native
 
-PathLike = Union[str, "os.PathLike[str]"]
+PathLike = Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]
 
 #: The record layout this version reads and writes.
 FORMAT = "zerog-record/1"
@@ -172,6 +172,28 @@ class StatusLog:
         return f"StatusLog({_span(self.time_ns)}, {faults} faulted)"
 
 
+@dataclass(frozen=True)
+class DamagedSpan:
+    """A part of a record file that was damaged or skipped: what was wrong, where in the file
+    (``bytes``, ``[start, end)``, None if not at one place) and the times [ns since t = 0]
+    between which the lost samples lie (None: from the start / up to the end / unknown)."""
+
+    reason: str
+    bytes: Optional[Tuple[int, int]] = None
+    start_ns: Optional[int] = None
+    end_ns: Optional[int] = None
+
+    @property
+    def start(self) -> Optional[float]:
+        """``start_ns`` in seconds."""
+        return None if self.start_ns is None else self.start_ns * 1e-9
+
+    @property
+    def end(self) -> Optional[float]:
+        """``end_ns`` in seconds."""
+        return None if self.end_ns is None else self.end_ns * 1e-9
+
+
 _CHANNELS = {
     "joint_state": JointStateLog,
     "reference": ReferenceLog,
@@ -184,7 +206,9 @@ _CHANNELS = {
 class Record:
     """One run: its metadata and channels (``reference``, ``command``, ``status`` are None
     when the run did not log them). ``truncated`` is True for a file a crash cut short: what
-    is here is its complete part."""
+    is here is its complete part. ``damaged`` is True when part of the file was damaged or
+    skipped (only ``read_record(path, accept_gaps=True)`` returns such a record); ``damage``
+    lists each part as a :class:`DamagedSpan`."""
 
     metadata: RunMetadata
     joint_state: JointStateLog
@@ -192,10 +216,16 @@ class Record:
     command: Optional[CommandLog] = None
     status: Optional[StatusLog] = None
     truncated: bool = False
+    damage: List[DamagedSpan] = field(default_factory=list)
 
     @property
     def dof(self) -> int:
         return self.metadata.dof
+
+    @property
+    def damaged(self) -> bool:
+        """True if part of the file was damaged or skipped (see ``damage``)."""
+        return bool(self.damage)
 
     def to_dict(self) -> Dict[str, Any]:
         d: Dict[str, Any] = {"metadata": self.metadata.to_dict(), "truncated": self.truncated}
@@ -216,6 +246,15 @@ class Record:
             command=log("command"),
             status=log("status"),
             truncated=bool(d.get("truncated", False)),
+            damage=[
+                DamagedSpan(
+                    reason=x["reason"],
+                    bytes=None if x.get("bytes") is None else tuple(x["bytes"]),
+                    start_ns=x.get("start_ns"),
+                    end_ns=x.get("end_ns"),
+                )
+                for x in d.get("damage", [])
+            ],
         )
 
     def __repr__(self) -> str:
@@ -225,13 +264,18 @@ class Record:
         parts += [repr(getattr(self, n)) for n in _CHANNELS if getattr(self, n) is not None]
         if self.truncated:
             parts.append("truncated")
+        if self.damage:
+            parts.append(f"damaged: {len(self.damage)} part{'s' if len(self.damage) != 1 else ''}")
         return f"Record({', '.join(parts)})"
 
 
-def read_record(path: PathLike) -> Record:
-    """Reads an MCAP record. FileNotFoundError if there is no file, RecordError if it is not
-    a zerog record (missing channel, unknown schema, damaged)."""
-    return Record.from_dict(_native.read_record(path))
+def read_record(path: PathLike, *, accept_gaps: bool = False) -> Record:
+    """Reads an MCAP record. FileNotFoundError if there is no file, RecordError if it is not a
+    regular file or not a zerog record (missing channel, unknown schema) or is damaged: the
+    error names every damaged part. With ``accept_gaps=True`` a damaged file is read anyway,
+    its damaged parts in ``Record.damage`` (``Record.damaged`` True). A file cut short is read
+    either way, ``truncated`` True."""
+    return Record.from_dict(_native.read_record(path, accept_gaps=accept_gaps))
 
 
 def write_record(

@@ -168,17 +168,23 @@ impl PyExperiment {
         })
     }
 
-    /// The measured joint state of a zerog run record (MCAP, or CSV for a `.csv` path).
+    /// The measured joint state of a zerog run record (MCAP, or CSV for a `.csv` path). A
+    /// damaged record is refused (RecordError naming the damage) unless `accept_gaps`, when a
+    /// warning says what was lost; a truncated one is read with a warning.
     #[staticmethod]
-    fn from_record(path: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (path, *, accept_gaps=false))]
+    fn from_record(py: Python<'_>, path: &Bound<'_, PyAny>, accept_gaps: bool) -> PyResult<Self> {
         guard(|| {
+            let path = crate::records::record_path(path)?;
             if !path.exists() {
                 return Err(PyFileNotFoundError::new_err(format!(
                     "record file {:?} does not exist",
                     path.display().to_string()
                 )));
             }
-            let record = ExperimentRecord::from_run_file(&path).map_err(identify_error)?;
+            let record = crate::records::read_run_file(py, &path, true)?;
+            crate::records::check_gaps(py, &path, &record, accept_gaps)?;
+            let record = ExperimentRecord::from_run_record(&record).map_err(identify_error)?;
             Ok(Self { record })
         })
     }

@@ -1,18 +1,18 @@
 //! Experiment records from Python: reading an MCAP (or CSV) record into numpy arrays, writing
 //! one from arrays, and a step-by-step `RecordWriter` for loops that run in Python.
 //!
-//! A record crosses the boundary as a plain dict (`metadata`, `truncated`, and per channel a
-//! dict of arrays, or None); the pure-Python `zerog.Record` wraps it.
+//! A record crosses the boundary as a plain dict (`metadata`, `truncated`, `damaged`, `damage`,
+//! and per channel a dict of arrays, or None); the pure-Python `zerog.Record` wraps it.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use zerog_record::{
-    CommandLog, ControllerStatus, Fault, JointState, JointStateLog, Record, RecordWriter,
-    Reference, ReferenceLog, RunMetadata, StatusLog, WriterOptions,
+    CommandLog, ControllerStatus, Fault, JointState, JointStateLog, ReadOptions, Record,
+    RecordWriter, Reference, ReferenceLog, RunMetadata, StatusLog, WriterOptions,
 };
 
 use crate::arrays::{input, shape_str};
@@ -27,6 +27,103 @@ fn nanoseconds(t: f64, what: &str) -> PyResult<u64> {
             "{what}: expected a finite time >= 0 [s], got {t}"
         )))
     }
+}
+
+/// A path as Python's convention has it: `str`, `bytes` or an `os.PathLike` of either.
+pub(crate) fn record_path(path: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
+    let py = path.py();
+    let fspath = py
+        .import("os")?
+        .call_method1("fspath", (path,))
+        .map_err(|_| {
+            PyTypeError::new_err(format!(
+                "path: expected a str, bytes or os.PathLike, got {}",
+                path.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
+            ))
+        })?;
+    if let Ok(bytes) = fspath.cast::<pyo3::types::PyBytes>() {
+        #[cfg(unix)]
+        {
+            use std::os::unix::ffi::OsStrExt;
+            return Ok(Path::new(std::ffi::OsStr::from_bytes(bytes.as_bytes())).to_path_buf());
+        }
+        #[cfg(not(unix))]
+        {
+            let text = std::str::from_utf8(bytes.as_bytes())
+                .map_err(|_| PyValueError::new_err("path: bytes that are not UTF-8"))?;
+            return Ok(PathBuf::from(text));
+        }
+    }
+    fspath.extract::<PathBuf>()
+}
+
+/// Reads a run record (MCAP, or CSV for a `.csv` path) without holding the GIL, keeping the
+/// damage of a damaged MCAP file in the record when `accept_gaps`.
+pub(crate) fn read_run_file(py: Python<'_>, path: &Path, accept_gaps: bool) -> PyResult<Record> {
+    let is_csv = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    py.detach(|| {
+        if is_csv {
+            zerog_record::read_csv(path)
+        } else {
+            zerog_record::read_record_with(path, &ReadOptions { accept_gaps })
+        }
+    })
+    .map_err(record_error)
+}
+
+/// What `Experiment.from_record` does with a record that lost data: refuses a damaged one
+/// unless `accept_gaps` (then warns what was lost), and warns that a truncated one is its
+/// complete part only.
+pub(crate) fn check_gaps(
+    py: Python<'_>,
+    path: &Path,
+    record: &Record,
+    accept_gaps: bool,
+) -> PyResult<()> {
+    let name = path.display().to_string();
+    let js = &record.joint_state;
+    let read = match (js.time_ns.first(), js.time_ns.last()) {
+        (Some(a), Some(b)) => format!(
+            "{} samples, t = {:.6} .. {:.6} s",
+            js.time_ns.len(),
+            *a as f64 * 1e-9,
+            *b as f64 * 1e-9
+        ),
+        _ => "no samples".into(),
+    };
+    let warn = |message: String| {
+        let message =
+            std::ffi::CString::new(message.replace('\0', " ")).expect("no NUL left in the message");
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &message,
+            2,
+        )
+    };
+    if record.is_damaged() {
+        let damage = zerog_record::describe_damage(&record.damage);
+        if !accept_gaps {
+            return Err(crate::errors::RecordError::new_err(format!(
+                "{name:?} is a damaged record, refused: {damage}. What could be read ({read}) is \
+                 used with Experiment.from_record(path, accept_gaps=True)"
+            )));
+        }
+        warn(format!(
+            "{name:?} is a damaged record; identifying from what could be read ({read}): {damage}"
+        ))?;
+    }
+    if record.truncated {
+        warn(format!(
+            "{name:?} was cut short (truncated): identifying from its complete part ({read})"
+        ))?;
+    }
+    Ok(())
 }
 
 fn json<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyModule>> {
@@ -117,6 +214,17 @@ fn record_to_dict<'py>(py: Python<'py>, r: Record) -> PyResult<Bound<'py, PyDict
     let d = PyDict::new(py);
     d.set_item("metadata", metadata_to_dict(py, &r.metadata)?)?;
     d.set_item("truncated", r.truncated)?;
+    d.set_item("damaged", r.is_damaged())?;
+    let damage = PyList::empty(py);
+    for span in &r.damage {
+        let s = PyDict::new(py);
+        s.set_item("reason", &span.reason)?;
+        s.set_item("bytes", span.bytes)?;
+        s.set_item("start_ns", span.start_ns)?;
+        s.set_item("end_ns", span.end_ns)?;
+        damage.append(s)?;
+    }
+    d.set_item("damage", damage)?;
     let js = PyDict::new(py);
     js.set_item("time_ns", times(py, r.joint_state.time_ns))?;
     js.set_item("q", matrix(py, r.joint_state.q, dof)?)?;
@@ -361,12 +469,20 @@ fn writer_options(flush_interval: f64, compress: bool) -> PyResult<WriterOptions
     })
 }
 
-/// Reads an MCAP record into a dict of numpy arrays.
+/// Reads an MCAP record into a dict of numpy arrays. A damaged file is a RecordError naming
+/// every damaged part, unless `accept_gaps`: then the record has them in `damage`.
 #[pyfunction]
-pub fn read_record(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
+#[pyo3(signature = (path, *, accept_gaps=false))]
+pub fn read_record<'py>(
+    py: Python<'py>,
+    path: &Bound<'py, PyAny>,
+    accept_gaps: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
+        let path = record_path(path)?;
+        let options = ReadOptions { accept_gaps };
         let record = py
-            .detach(|| zerog_record::read_record(&path))
+            .detach(|| zerog_record::read_record_with(&path, &options))
             .map_err(record_error)?;
         record_to_dict(py, record)
     })
@@ -376,12 +492,13 @@ pub fn read_record(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>>
 #[pyfunction]
 #[pyo3(signature = (path, record, *, flush_interval=1.0, compress=true))]
 pub fn write_record(
-    path: PathBuf,
+    path: &Bound<'_, PyAny>,
     record: &Bound<'_, PyAny>,
     flush_interval: f64,
     compress: bool,
 ) -> PyResult<()> {
     guard(|| {
+        let path = record_path(path)?;
         let record = record_from_dict(record)?;
         let options = writer_options(flush_interval, compress)?;
         record
@@ -393,8 +510,9 @@ pub fn write_record(
 
 /// Reads a CSV record table into a dict of numpy arrays.
 #[pyfunction]
-pub fn read_csv(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
+pub fn read_csv<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
+        let path = record_path(path)?;
         let record = zerog_record::read_csv(&path).map_err(record_error)?;
         record_to_dict(py, record)
     })
@@ -402,8 +520,9 @@ pub fn read_csv(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
 
 /// Writes a record dict as a CSV table.
 #[pyfunction]
-pub fn write_csv(path: PathBuf, record: &Bound<'_, PyAny>) -> PyResult<()> {
+pub fn write_csv(path: &Bound<'_, PyAny>, record: &Bound<'_, PyAny>) -> PyResult<()> {
     guard(|| {
+        let path = record_path(path)?;
         let record = record_from_dict(record)?;
         zerog_record::write_csv(&path, &record).map_err(record_error)
     })
@@ -470,12 +589,13 @@ impl PyRecordWriter {
     #[new]
     #[pyo3(signature = (path, metadata, *, flush_interval=1.0, compress=true))]
     fn new(
-        path: PathBuf,
+        path: &Bound<'_, PyAny>,
         metadata: &Bound<'_, PyAny>,
         flush_interval: f64,
         compress: bool,
     ) -> PyResult<Self> {
         guard(|| {
+            let path = record_path(path)?;
             let metadata = metadata_from_dict(metadata)?;
             let options = writer_options(flush_interval, compress)?;
             let writer = RecordWriter::create(&path, &metadata, &options).map_err(record_error)?;
