@@ -52,6 +52,7 @@ from ._native import (
 from .records import (
     FORMAT,
     CommandLog,
+    DamagedSpan,
     JointStateLog,
     Record,
     RecordWriter,
@@ -74,6 +75,7 @@ __all__ = [
     "PARAMETER_NAMES",
     "CascadedPdPlus",
     "CommandLog",
+    "DamagedSpan",
     "ComputedTorque",
     "ConfigError",
     "ConsistentEstimate",
