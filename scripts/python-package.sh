@@ -11,7 +11,7 @@ stamp="$venv/.zerog-package"
 # Everything the wheel is built from (the crates it links, the Python sources, the build files).
 sources=$(git ls-files -co --exclude-standard -- crates/dynamics/src crates/dynamics/data \
   crates/dynamics/Cargo.toml crates/controllers/src crates/controllers/Cargo.toml \
-  crates/identify/src crates/identify/Cargo.toml crates/record crates/pybind python \
+  crates/identify/src crates/identify/Cargo.toml crates/record crates/user-file crates/pybind python \
   pyproject.toml Cargo.toml Cargo.lock rust-toolchain.toml | grep -v '/tests/' | sort)
 hash=$(for f in $sources; do [ -f "$f" ] && { echo "$f"; cat "$f"; }; done | sha256sum | cut -d' ' -f1)
 if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$hash" ] && "$python" -c "import zerog" 2>/dev/null; then

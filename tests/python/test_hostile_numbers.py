@@ -1,7 +1,7 @@
 """Hostile numbers (NaN, ±inf, 1e308, -0.0, huge and empty shapes, wrong dtypes, bad `out=`)
 against every Model algorithm and setter, reference and controller: each case ends in a typed
 error or a finite result, never an InternalError, a NaN answer or a dead process. The sweep is
-tools/hostile_numbers.py (one test per group here, so `-k controllers` reruns one group); its
+tools/reliability/hostile_numbers.py (one test per group here, so `-k controllers` reruns one group); its
 cases run in child processes with the address space capped at 2 GiB."""
 
 import importlib.util
@@ -9,7 +9,7 @@ import pathlib
 
 import pytest
 
-TOOL = pathlib.Path(__file__).resolve().parents[2] / "tools" / "hostile_numbers.py"
+TOOL = pathlib.Path(__file__).resolve().parents[2] / "tools" / "reliability" / "hostile_numbers.py"
 spec = importlib.util.spec_from_file_location("hostile_numbers", TOOL)
 hostile = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(hostile)

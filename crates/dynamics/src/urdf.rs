@@ -80,81 +80,30 @@ pub const MAX_URDF_FRICTION: f64 = 1e6;
 /// refused unread, and the read itself stops after that many bytes (files in /proc report a
 /// size of 0 whatever they hold).
 pub fn read_urdf_file(path: impl AsRef<std::path::Path>) -> Result<String, LoadError> {
-    use std::io::Read;
+    use zerog_user_file::{UserFileError, read_regular_file};
     let path = path.as_ref();
-    let shown = || path.display().to_string();
-    let io = |e: std::io::Error| LoadError::Io {
-        path: shown(),
-        message: e.to_string(),
-        kind: e.kind(),
-    };
-    let check = |meta: &std::fs::Metadata| -> Result<(), LoadError> {
-        if let Some(kind) = not_regular(&meta.file_type()) {
-            return Err(LoadError::NotAFile {
-                path: shown(),
-                kind,
-            });
-        }
-        if meta.len() > crate::MAX_URDF_BYTES as u64 {
-            return Err(LoadError::LimitExceeded {
-                limit: DocumentLimit::Bytes,
-                found: Some(meta.len()),
-                max: crate::MAX_URDF_BYTES as u64,
-            });
-        }
-        Ok(())
-    };
-    // Checked before opening (opening a FIFO blocks until a writer comes) and again on the
-    // opened file, in case the path was replaced in between.
-    check(&std::fs::metadata(path).map_err(io)?)?;
-    let file = std::fs::File::open(path).map_err(io)?;
-    let meta = file.metadata().map_err(io)?;
-    check(&meta)?;
-    let capacity = meta.len().min(crate::MAX_URDF_BYTES as u64) as usize;
-    let mut bytes = Vec::with_capacity(capacity);
-    file.take(crate::MAX_URDF_BYTES as u64 + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
-    if bytes.len() > crate::MAX_URDF_BYTES {
-        return Err(LoadError::LimitExceeded {
+    let bytes = read_regular_file(path, crate::MAX_URDF_BYTES as u64).map_err(|e| match e {
+        UserFileError::NotAFile { kind } => LoadError::NotAFile {
+            path: path.display().to_string(),
+            kind,
+        },
+        UserFileError::TooLarge { found, max } => LoadError::LimitExceeded {
             limit: DocumentLimit::Bytes,
-            found: None,
-            max: crate::MAX_URDF_BYTES as u64,
-        });
-    }
+            found,
+            max,
+        },
+        UserFileError::Io(e) => LoadError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+            kind: e.kind(),
+        },
+    })?;
     String::from_utf8(bytes).map_err(|e| LoadError::NotUrdf {
         message: format!(
             "not UTF-8 text (an invalid byte at offset {})",
             e.utf8_error().valid_up_to()
         ),
     })
-}
-
-/// What a non-regular file is, for the error; `None` for a regular file.
-fn not_regular(kind: &std::fs::FileType) -> Option<&'static str> {
-    if kind.is_file() {
-        return None;
-    }
-    if kind.is_dir() {
-        return Some("a directory");
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        if kind.is_fifo() {
-            return Some("a FIFO (named pipe)");
-        }
-        if kind.is_char_device() {
-            return Some("a character device");
-        }
-        if kind.is_block_device() {
-            return Some("a block device");
-        }
-        if kind.is_socket() {
-            return Some("a socket");
-        }
-    }
-    Some("not a regular file")
 }
 
 impl RobotDescription {

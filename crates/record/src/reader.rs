@@ -3,10 +3,10 @@
 //! checked and every damaged or skipped part is reported: by default as an error, or, when the
 //! caller accepts gaps, as the record's [`damage`](Record::damage) list.
 
-use std::io::Read;
 use std::path::Path;
 
 use serde::de::DeserializeOwned;
+use zerog_user_file::UserFileError;
 
 use crate::channels::{
     Channel, Command, ControllerStatus, FORMAT, JointState, MESSAGE_ENCODING, Reference,
@@ -49,78 +49,26 @@ pub fn read_record_bytes(bytes: &[u8], name: &str) -> Result<Record, RecordError
     read_record_bytes_with(bytes, name, &ReadOptions::default())
 }
 
-/// What `path` is when it is not a regular file.
-pub(crate) fn special_kind(file_type: std::fs::FileType) -> Option<&'static str> {
-    if file_type.is_file() {
-        return None;
-    }
-    if file_type.is_dir() {
-        return Some("a directory");
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        if file_type.is_fifo() {
-            return Some("a FIFO (named pipe)");
-        }
-        if file_type.is_char_device() {
-            return Some("a character device");
-        }
-        if file_type.is_block_device() {
-            return Some("a block device");
-        }
-        if file_type.is_socket() {
-            return Some("a socket");
-        }
-    }
-    Some("not a regular file")
-}
-
-/// Refuses a path that exists and is not a regular file (what the writer checks before
-/// creating its file: opening a FIFO for writing would wait for a reader forever).
-pub(crate) fn refuse_special(path: &Path) -> Result<(), RecordError> {
-    match std::fs::metadata(path) {
-        Ok(meta) => match special_kind(meta.file_type()) {
-            Some(kind) => Err(RecordError::NotAFile {
-                path: path.display().to_string(),
-                kind,
-            }),
-            None => Ok(()),
-        },
-        Err(_) => Ok(()),
-    }
-}
-
-/// The bytes of the regular file at `path`. A FIFO, a device or a directory is refused before
-/// it is read (a FIFO would block, `/dev/zero` never end); the file is opened without blocking
-/// and checked again once open, so what is read is what was checked.
-fn read_regular_file(path: &Path) -> Result<Vec<u8>, RecordError> {
-    let io = |e: std::io::Error| RecordError::io(path, &e);
-    refuse_special(path)?;
-    let mut open = std::fs::OpenOptions::new();
-    open.read(true);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::OpenOptionsExt;
-        open.custom_flags(libc::O_NONBLOCK);
-    }
-    let mut file = open.open(path).map_err(io)?;
-    let meta = file.metadata().map_err(io)?;
-    if let Some(kind) = special_kind(meta.file_type()) {
-        return Err(RecordError::NotAFile {
+/// The user-file error as a record error naming `path`.
+pub(crate) fn user_file_error(path: &Path, e: UserFileError) -> RecordError {
+    match e {
+        UserFileError::NotAFile { kind } => RecordError::NotAFile {
             path: path.display().to_string(),
             kind,
-        });
-    }
-    let mut bytes = Vec::new();
-    bytes
-        .try_reserve_exact(usize::try_from(meta.len()).unwrap_or(usize::MAX))
-        .map_err(|_| RecordError::Io {
+        },
+        // No bound is set on a record's size (minutes of samples are hundreds of megabytes).
+        UserFileError::TooLarge { found, max } => RecordError::Io {
             path: path.display().to_string(),
-            message: format!("a file of {} bytes does not fit in memory", meta.len()),
-        })?;
-    file.read_to_end(&mut bytes).map_err(io)?;
-    Ok(bytes)
+            message: format!("a file of {} bytes, more than {max}", found.unwrap_or(max)),
+        },
+        UserFileError::Io(e) => RecordError::io(path, &e),
+    }
+}
+
+/// The bytes of the regular file at `path` (a FIFO, a device or a directory is refused before
+/// it is read: a FIFO would block, `/dev/zero` never end).
+fn read_regular_file(path: &Path) -> Result<Vec<u8>, RecordError> {
+    zerog_user_file::read_regular_file(path, u64::MAX).map_err(|e| user_file_error(path, e))
 }
 
 /// Reads a record from the bytes of an MCAP file as `options` say; `name` is used in error

@@ -18,7 +18,7 @@ use crate::channels::{
 use crate::error::RecordError;
 use crate::mcap_scan::MAX_CHUNK_BYTES;
 use crate::metadata::RunMetadata;
-use crate::reader::refuse_special;
+use crate::reader::user_file_error;
 use crate::record::Record;
 
 /// How the writer lays out the file.
@@ -94,7 +94,7 @@ impl RecordWriter {
             });
         }
         // A FIFO opened for writing would wait for a reader forever; a device is no record.
-        refuse_special(&path)?;
+        zerog_user_file::refuse_non_regular(&path).map_err(|e| user_file_error(&path, e))?;
         let file = File::create(&path).map_err(|e| RecordError::io(&path, &e))?;
         let write_options = mcap::WriteOptions::new()
             .compression(options.compress.then_some(mcap::Compression::Zstd))

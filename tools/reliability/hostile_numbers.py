@@ -9,7 +9,7 @@ their address space capped (2 GiB by default), so a case that asks for too much 
 say `MemoryError` instead of taking the machine; a child that dies is restarted after the
 case that killed it, which counts as a crash.
 
-    python tools/hostile_numbers.py [--group GROUP] [--cap-gib 2] [--verbose]
+    python tools/reliability/hostile_numbers.py [--group GROUP] [--cap-gib 2] [--verbose]
 
 prints the counts per group and exits non-zero on any failure or crash.
 tests/python/test_hostile_numbers.py runs the same sweep under pytest (one test per group).
