@@ -172,6 +172,15 @@ pub(crate) fn scan(text: &str) -> Result<(), LoadError> {
                         .into(),
                 ));
             }
+            // URDFs carry none, and XML parsers disagree on where one ends (quick-xml skips
+            // quoted text in it, urdf-rs's parser stops at the first '>'), so what this scan
+            // checks and what urdf-rs builds could be different documents.
+            Event::DocType(_) => {
+                return Err(not_urdf(format!(
+                    "a <!DOCTYPE> declaration at byte {}: expected a URDF without one",
+                    reader.buffer_position()
+                )));
+            }
             Event::Eof => break,
             _ => {}
         }

@@ -559,3 +559,19 @@ fn files_that_are_not_text_or_not_urdf_get_a_typed_error() {
     );
     std::fs::remove_file(&path).unwrap();
 }
+
+/// A `<!DOCTYPE>` is refused: quick-xml (the limits scan) skips quoted text inside one, while
+/// urdf-rs's parser ends it at the first `>`, so a robot hidden in its quotes would reach
+/// urdf-rs unscanned (100 000 levels deep: a stack overflow).
+#[test]
+fn a_doctype_cannot_hide_a_document_from_the_limits() {
+    let hidden = format!(
+        "<!DOCTYPE robot SYSTEM \"x><robot>{}{}</robot>\"><robot name=\"r\"><link name=\"l\"/></robot>",
+        "<a>".repeat(100_000),
+        "</a>".repeat(100_000)
+    );
+    match load_small_stack(hidden) {
+        Err(LoadError::NotUrdf { message }) => assert!(message.contains("DOCTYPE"), "{message}"),
+        other => panic!("expected NotUrdf, got {other:?}"),
+    }
+}

@@ -63,13 +63,28 @@ impl core::fmt::Display for DamagedSpan {
     }
 }
 
-/// The damage of a record as one line: how many spans, then each.
+/// How many spans [`describe`] spells out: a crafted file can hold millions, and the line is
+/// for a person.
+const DESCRIBED_SPANS: usize = 20;
+
+/// The damage of a record as one line: how many spans, then each of the first
+/// [`DESCRIBED_SPANS`] (the rest are in the record's damage list).
 pub fn describe(damage: &[DamagedSpan]) -> String {
-    let spans: Vec<String> = damage.iter().map(|d| d.to_string()).collect();
+    let spans: Vec<String> = damage
+        .iter()
+        .take(DESCRIBED_SPANS)
+        .map(|d| d.to_string())
+        .collect();
+    let more = damage.len().saturating_sub(DESCRIBED_SPANS);
     format!(
-        "{} damaged or skipped part{}: {}",
+        "{} damaged or skipped part{}: {}{}",
         damage.len(),
         if damage.len() == 1 { "" } else { "s" },
-        spans.join("; ")
+        spans.join("; "),
+        if more > 0 {
+            format!("; and {more} more")
+        } else {
+            String::new()
+        }
     )
 }

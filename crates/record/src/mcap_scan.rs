@@ -20,6 +20,13 @@ use mcap::records::op;
 /// default and it refuses a target above half of this; a chunk that states more is damaged.
 pub const MAX_CHUNK_BYTES: u64 = 256 << 20;
 
+/// How much chunk content a file may hold per byte of its own, plus [`CONTENT_BASE`]: zerog's
+/// records compress their JSON samples by less than ten; a hundred leaves room for other
+/// tools' channels and stops a bomb's thousands.
+const CONTENT_PER_FILE_BYTE: u64 = 100;
+/// One largest chunk, whatever the file's size.
+const CONTENT_BASE: u64 = MAX_CHUNK_BYTES;
+
 /// zstd's default window limit (2^27 bytes): a frame asking for more is refused before the
 /// decoder allocates its window.
 const ZSTD_WINDOW_LOG_MAX: u32 = 27;
@@ -323,9 +330,15 @@ fn message(body: &[u8]) -> Result<RawMessage, Bad> {
 
 /// The records of one chunk: all of them, or the reason the chunk is damaged (a chunk is read
 /// whole or not at all, so no half chunk of unverified messages gets in).
+///
+/// `budget` is the chunk content the scan may still decode or hash: each chunk's stated size
+/// is taken from it before any work, so a file of small chunks that decompress to 256 MiB
+/// each (a zstd bomb: 8 KiB of input each), or the resync's candidates, cannot make the scan
+/// hold or hash more than a bounded multiple of the file.
 fn read_chunk(
     body: &[u8],
     defs: &mut Definitions,
+    budget: &mut u64,
 ) -> Result<(Vec<RawMessage>, ChunkTimes), String> {
     let header = chunk_header(body).map_err(String::from)?;
     let times = (header.start_time, header.end_time);
@@ -345,6 +358,14 @@ fn read_chunk(
             MAX_CHUNK_BYTES >> 20
         ));
     }
+    if header.uncompressed_size > *budget {
+        return Err(format!(
+            "the chunks state more content than {CONTENT_PER_FILE_BYTE} times the file's size \
+             plus {} MiB: not a record's data (a decompression bomb)",
+            CONTENT_BASE >> 20
+        ));
+    }
+    *budget -= header.uncompressed_size;
     let decompressed;
     let records: &[u8] = match header.compression {
         "" => {
@@ -511,6 +532,7 @@ fn resync(
     from: usize,
     summary: Option<&Summary>,
     defs: &Definitions,
+    budget: &mut u64,
 ) -> Option<usize> {
     if let Some(s) = summary.filter(|s| s.start > 0) {
         return s
@@ -525,7 +547,7 @@ fn resync(
         data[p] == op::CHUNK
             && matches!(frame(data, p), Framing::Record(r)
                 if chunk_header(r.body).is_ok_and(|h| h.crc != 0)
-                    && read_chunk(r.body, &mut defs.clone()).is_ok())
+                    && read_chunk(r.body, &mut defs.clone(), budget).is_ok())
     })
 }
 
@@ -616,6 +638,8 @@ pub(crate) fn scan(buf: &[u8]) -> Scan {
     };
     let data = &buf[..data_limit];
     let mut read_chunks = BTreeSet::new();
+    let mut budget =
+        CONTENT_BASE.saturating_add(CONTENT_PER_FILE_BYTE.saturating_mul(buf.len() as u64));
     let mut pos = MAGIC.len();
     let mut data_end_seen = false;
     // Damage found in the data section so far: a data-section CRC mismatch is news only
@@ -628,7 +652,7 @@ pub(crate) fn scan(buf: &[u8]) -> Scan {
                 // Past a record whose length runs beyond the data: a run cut off mid-record (the
                 // exact prefix is what was read), unless a whole chunk follows, when the length
                 // itself was damaged.
-                let next = resync(data, pos + 1, summary.as_ref(), &defs);
+                let next = resync(data, pos + 1, summary.as_ref(), &defs, &mut budget);
                 if next.is_none() && !complete {
                     out.truncated = true;
                     break;
@@ -684,7 +708,7 @@ pub(crate) fn scan(buf: &[u8]) -> Scan {
                     }
                     _ => record.body,
                 };
-                match read_chunk(body, &mut defs) {
+                match read_chunk(body, &mut defs, &mut budget) {
                     Ok((messages, _)) => {
                         out.messages.extend(messages);
                         read_chunks.insert(pos as u64);
@@ -756,8 +780,9 @@ fn cross_check(out: &mut Scan, summary: &Summary, read_chunks: &BTreeSet<u64>) {
         .filter(|c| !read_chunks.contains(&c.offset))
     {
         let holder = out.gaps.iter_mut().find(|g| {
-            g.bytes
-                .is_some_and(|(start, end)| (start..end.max(start + 1)).contains(&chunk.offset))
+            g.bytes.is_some_and(|(start, end)| {
+                (start..end.max(start.saturating_add(1))).contains(&chunk.offset)
+            })
         });
         match holder {
             Some(g) => {
@@ -798,5 +823,51 @@ fn cross_check(out: &mut Scan, summary: &Summary, read_chunks: &BTreeSet<u64>) {
                 });
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Chunks that state far more content than the file could compress (a zstd bomb states
+    /// 256 MiB per 8 KiB) are refused once their sum passes the scan's bound, before any of
+    /// them is decoded.
+    #[test]
+    fn chunks_stating_more_content_than_the_file_can_hold_are_a_bomb_not_data() {
+        let stated = 200u64 << 20;
+        let record = |opcode: u8, body: &[u8]| {
+            let mut r = vec![opcode];
+            r.extend_from_slice(&(body.len() as u64).to_le_bytes());
+            r.extend_from_slice(body);
+            r
+        };
+        let chunk = |junk: u8| {
+            let mut body = Vec::new();
+            body.extend_from_slice(&0u64.to_le_bytes());
+            body.extend_from_slice(&0u64.to_le_bytes());
+            body.extend_from_slice(&stated.to_le_bytes());
+            body.extend_from_slice(&1u32.to_le_bytes());
+            body.extend_from_slice(&4u32.to_le_bytes());
+            body.extend_from_slice(b"zstd");
+            body.extend_from_slice(&16u64.to_le_bytes());
+            body.extend_from_slice(&[junk; 16]);
+            record(op::CHUNK, &body)
+        };
+        let mut file = MAGIC.to_vec();
+        file.extend(record(op::HEADER, &[0; 8]));
+        file.extend(chunk(1));
+        file.extend(chunk(2));
+        let scanned = scan(&file);
+        let reasons: Vec<&str> = scanned.gaps.iter().map(|g| g.reason.as_str()).collect();
+        // The first chunk is decoded (and fails: junk), the second refused unread.
+        assert!(
+            reasons.iter().any(|r| r.contains("do not decode")),
+            "{reasons:?}"
+        );
+        assert!(
+            reasons.iter().any(|r| r.contains("decompression bomb")),
+            "{reasons:?}"
+        );
     }
 }
