@@ -21,7 +21,7 @@ __all__ = [
     "Status", "UrdfError", "VariableStructure", "read_csv", "read_record", "urdf_sha256",
     "write_csv", "write_record", "__version__",
     "DEFAULT_ROBOT_URDF", "ConsistentEstimate", "Estimate", "ExcitationDesign", "Experiment",
-    "Identification", "IdentifyError", "PredictionErrors", "design_excitation", "identify",
+    "Identification", "IdentifyError", "IdentifyWarning", "PredictionErrors", "design_excitation", "identify",
     "physical_consistency", "excitation_limits",
 ]
 

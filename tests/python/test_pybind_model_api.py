@@ -255,7 +255,8 @@ def test_gravity_and_parameters_beyond_their_bounds_are_refused_and_change_nothi
         with pytest.raises(zerog.ModelError, match=rf"parameters: joint 1: {what} is -?1e300, beyond the bound of ±1e9"):
             m.parameters = bad
     np.testing.assert_array_equal(m.parameters, p)
-    with pytest.raises(ValueError, match="beyond the bound"):  # UrdfError: the loader's
+    # The URDF loader's plausibility bound (1e6 kg) refuses it before the model's own.
+    with pytest.raises(zerog.UrdfError, match="is 1e300 kg: expected a magnitude of at most 1e6 kg"):
         zerog.Model.from_urdf_string(TWO_LINK.replace('<mass value="2"/>', '<mass value="1e300"/>'))
 
 
