@@ -193,8 +193,6 @@ struct ChunkHeader<'a> {
     /// Bytes of the record body the header and compressed data take: a body longer than this
     /// has a damaged record length.
     content_len: usize,
-    start_time: u64,
-    end_time: u64,
     uncompressed_size: u64,
     crc: u32,
     compression: &'a str,
@@ -204,8 +202,8 @@ struct ChunkHeader<'a> {
 fn chunk_header(body: &[u8]) -> Result<ChunkHeader<'_>, Bad> {
     let mut f = Fields::new(body);
     let what = "chunk header";
-    let start_time = f.u64(what)?;
-    let end_time = f.u64(what)?;
+    // The chunk's message time range: the messages' own times are what the record uses.
+    f.take(16, what)?;
     let uncompressed_size = f.u64(what)?;
     let crc = f.u32(what)?;
     let compression = f.string(what)?;
@@ -213,8 +211,6 @@ fn chunk_header(body: &[u8]) -> Result<ChunkHeader<'_>, Bad> {
     let compressed = f.take(compressed_size, "chunk compressed size")?;
     Ok(ChunkHeader {
         content_len: body.len() - f.rest.len(),
-        start_time,
-        end_time,
         uncompressed_size,
         crc,
         compression,
@@ -244,73 +240,136 @@ fn unzstd(compressed: &[u8], size: u64) -> Result<Vec<u8>, String> {
 }
 
 /// Schemas and channels seen so far.
-#[derive(Clone, Default)]
+#[derive(Default)]
 struct Definitions {
     schemas: BTreeMap<u16, (String, String)>,
     channels: BTreeMap<u16, ChannelDef>,
 }
 
+/// A schema: its name and encoding.
+type Schema = (String, String);
+
+fn parse_schema(body: &[u8]) -> Result<(u16, Schema), String> {
+    let what = "schema record";
+    let parse = || -> Result<(u16, Schema), Bad> {
+        let mut f = Fields::new(body);
+        let id = f.u16(what)?;
+        let name = f.string(what)?;
+        let encoding = f.string(what)?;
+        f.sized(what)?;
+        f.done(what)?;
+        Ok((id, (name.into(), encoding.into())))
+    };
+    let (id, schema) = parse().map_err(String::from)?;
+    if id == 0 {
+        return Err("schema record with id 0".into());
+    }
+    Ok((id, schema))
+}
+
+/// A channel record, its schema looked up by `schema_of`.
+fn parse_channel(
+    body: &[u8],
+    schema_of: impl Fn(u16) -> Option<Schema>,
+) -> Result<(u16, ChannelDef), String> {
+    let what = "channel record";
+    let parse = || -> Result<(u16, u16, String, String), Bad> {
+        let mut f = Fields::new(body);
+        let id = f.u16(what)?;
+        let schema_id = f.u16(what)?;
+        let topic = f.string(what)?;
+        let encoding = f.string(what)?;
+        check_string_map(&mut f, what)?;
+        f.done(what)?;
+        Ok((id, schema_id, topic.into(), encoding.into()))
+    };
+    let (id, schema_id, topic, message_encoding) = parse().map_err(String::from)?;
+    let schema = match schema_id {
+        0 => None,
+        s => Some(
+            schema_of(s)
+                .ok_or_else(|| format!("channel {id} names schema {s}, not defined before it"))?,
+        ),
+    };
+    let channel = ChannelDef {
+        topic,
+        message_encoding,
+        schema,
+    };
+    Ok((id, channel))
+}
+
+/// A definition may be repeated (writers repeat them in every chunk), never changed.
+fn check_redefinition<T: PartialEq>(
+    known: Option<&T>,
+    new: &T,
+    kind: &str,
+    id: u16,
+) -> Result<(), String> {
+    match known {
+        Some(known) if known != new => Err(format!("{kind} {id} defined twice, differently")),
+        _ => Ok(()),
+    }
+}
+
 impl Definitions {
     fn schema(&mut self, body: &[u8]) -> Result<(), String> {
-        let what = "schema record";
-        let parse = || -> Result<(u16, (String, String)), Bad> {
-            let mut f = Fields::new(body);
-            let id = f.u16(what)?;
-            let name = f.string(what)?;
-            let encoding = f.string(what)?;
-            f.sized(what)?;
-            f.done(what)?;
-            Ok((id, (name.into(), encoding.into())))
-        };
-        let (id, schema) = parse().map_err(String::from)?;
-        if id == 0 {
-            return Err("schema record with id 0".into());
-        }
-        match self.schemas.get(&id) {
-            Some(known) if *known != schema => {
-                Err(format!("schema {id} defined twice, differently"))
-            }
-            _ => {
-                self.schemas.insert(id, schema);
-                Ok(())
-            }
-        }
+        let (id, schema) = parse_schema(body)?;
+        check_redefinition(self.schemas.get(&id), &schema, "schema", id)?;
+        self.schemas.insert(id, schema);
+        Ok(())
     }
 
     fn channel(&mut self, body: &[u8]) -> Result<(), String> {
-        let what = "channel record";
-        let parse = || -> Result<(u16, u16, String, String), Bad> {
-            let mut f = Fields::new(body);
-            let id = f.u16(what)?;
-            let schema_id = f.u16(what)?;
-            let topic = f.string(what)?;
-            let encoding = f.string(what)?;
-            check_string_map(&mut f, what)?;
-            f.done(what)?;
-            Ok((id, schema_id, topic.into(), encoding.into()))
-        };
-        let (id, schema_id, topic, message_encoding) = parse().map_err(String::from)?;
-        let schema =
-            match schema_id {
-                0 => None,
-                s => Some(self.schemas.get(&s).cloned().ok_or_else(|| {
-                    format!("channel {id} names schema {s}, not defined before it")
-                })?),
-            };
-        let channel = ChannelDef {
-            topic,
-            message_encoding,
-            schema,
-        };
-        match self.channels.get(&id) {
-            Some(known) if *known != channel => {
-                Err(format!("channel {id} defined twice, differently"))
-            }
-            _ => {
-                self.channels.insert(id, channel);
-                Ok(())
-            }
-        }
+        let (id, channel) = parse_channel(body, |s| self.schemas.get(&s).cloned())?;
+        check_redefinition(self.channels.get(&id), &channel, "channel", id)?;
+        self.channels.insert(id, channel);
+        Ok(())
+    }
+
+    fn take(&mut self, added: Definitions) {
+        self.schemas.extend(added.schemas);
+        self.channels.extend(added.channels);
+    }
+}
+
+/// The schemas and channels one chunk defines, over those in effect before it: they take
+/// effect only if the whole chunk reads. Kept apart rather than copying the definitions in
+/// effect for each chunk, which made a file of many channels and many chunks quadratic.
+struct ChunkDefinitions<'a> {
+    in_effect: &'a Definitions,
+    added: Definitions,
+}
+
+impl ChunkDefinitions<'_> {
+    fn schema_of(&self, id: u16) -> Option<&Schema> {
+        self.added
+            .schemas
+            .get(&id)
+            .or_else(|| self.in_effect.schemas.get(&id))
+    }
+
+    fn has_channel(&self, id: u16) -> bool {
+        self.added.channels.contains_key(&id) || self.in_effect.channels.contains_key(&id)
+    }
+
+    fn schema(&mut self, body: &[u8]) -> Result<(), String> {
+        let (id, schema) = parse_schema(body)?;
+        check_redefinition(self.schema_of(id), &schema, "schema", id)?;
+        self.added.schemas.insert(id, schema);
+        Ok(())
+    }
+
+    fn channel(&mut self, body: &[u8]) -> Result<(), String> {
+        let (id, channel) = parse_channel(body, |s| self.schema_of(s).cloned())?;
+        let known = self
+            .added
+            .channels
+            .get(&id)
+            .or_else(|| self.in_effect.channels.get(&id));
+        check_redefinition(known, &channel, "channel", id)?;
+        self.added.channels.insert(id, channel);
+        Ok(())
     }
 }
 
@@ -335,13 +394,8 @@ fn message(body: &[u8]) -> Result<RawMessage, Bad> {
 /// is taken from it before any work, so a file of small chunks that decompress to 256 MiB
 /// each (a zstd bomb: 8 KiB of input each), or the resync's candidates, cannot make the scan
 /// hold or hash more than a bounded multiple of the file.
-fn read_chunk(
-    body: &[u8],
-    defs: &mut Definitions,
-    budget: &mut u64,
-) -> Result<(Vec<RawMessage>, ChunkTimes), String> {
+fn read_chunk(body: &[u8], defs: &Definitions, budget: &mut u64) -> Result<ChunkContent, String> {
     let header = chunk_header(body).map_err(String::from)?;
-    let times = (header.start_time, header.end_time);
     // No padding after the compressed data: the writer writes none, and accepting it would
     // let a damaged chunk length step over the records that follow.
     if header.content_len != body.len() {
@@ -394,8 +448,10 @@ fn read_chunk(
             ));
         }
     }
-    // Definitions take effect only if the whole chunk reads.
-    let mut local = defs.clone();
+    let mut local = ChunkDefinitions {
+        in_effect: defs,
+        added: Definitions::default(),
+    };
     let mut messages = Vec::new();
     let mut pos = 0;
     loop {
@@ -409,7 +465,7 @@ fn read_chunk(
             op::CHANNEL => local.channel(record.body)?,
             op::MESSAGE => {
                 let m = message(record.body).map_err(String::from)?;
-                if !local.channels.contains_key(&m.channel_id) {
+                if !local.has_channel(m.channel_id) {
                     return Err(format!(
                         "a message on channel {} before its channel record",
                         m.channel_id
@@ -425,11 +481,18 @@ fn read_chunk(
         }
         pos = record.end;
     }
-    *defs = local;
-    Ok((messages, times))
+    Ok(ChunkContent {
+        messages,
+        definitions: local.added,
+    })
 }
 
-type ChunkTimes = (u64, u64);
+/// What a chunk that reads whole holds.
+struct ChunkContent {
+    messages: Vec<RawMessage>,
+    /// The schemas and channels it defines, to take effect from it on.
+    definitions: Definitions,
+}
 
 /// The length of a chunk record's content if its header is intact: where the next record
 /// starts when the record's own length field was damaged.
@@ -447,6 +510,8 @@ struct ChunkIndex {
 #[derive(Default)]
 struct Summary {
     chunks: Vec<ChunkIndex>,
+    /// The chunks' offsets, sorted: where a resync finds the next one.
+    chunk_offsets: Vec<u64>,
     /// Messages per channel id, from the statistics record.
     counts: Option<BTreeMap<u16, u64>>,
     /// Where the summary starts (0: the file has none).
@@ -521,6 +586,8 @@ fn read_summary(buf: &[u8]) -> Result<Option<Summary>, String> {
         }
         pos = record.end;
     }
+    summary.chunk_offsets = summary.chunks.iter().map(|c| c.offset).collect();
+    summary.chunk_offsets.sort_unstable();
     Ok(Some(summary))
 }
 
@@ -535,19 +602,18 @@ fn resync(
     budget: &mut u64,
 ) -> Option<usize> {
     if let Some(s) = summary.filter(|s| s.start > 0) {
+        let next = s.chunk_offsets.partition_point(|&o| o < from as u64);
         return s
-            .chunks
-            .iter()
-            .map(|c| c.offset)
-            .filter(|&o| o >= from as u64 && o < data.len() as u64)
-            .min()
-            .map(|o| o as usize);
+            .chunk_offsets
+            .get(next)
+            .filter(|&&o| o < data.len() as u64)
+            .map(|&o| o as usize);
     }
     (from..data.len()).find(|&p| {
         data[p] == op::CHUNK
             && matches!(frame(data, p), Framing::Record(r)
                 if chunk_header(r.body).is_ok_and(|h| h.crc != 0)
-                    && read_chunk(r.body, &mut defs.clone(), budget).is_ok())
+                    && read_chunk(r.body, defs, budget).is_ok())
     })
 }
 
@@ -708,9 +774,10 @@ pub(crate) fn scan(buf: &[u8]) -> Scan {
                     }
                     _ => record.body,
                 };
-                match read_chunk(body, &mut defs, &mut budget) {
-                    Ok((messages, _)) => {
-                        out.messages.extend(messages);
+                match read_chunk(body, &defs, &mut budget) {
+                    Ok(content) => {
+                        out.messages.extend(content.messages);
+                        defs.take(content.definitions);
                         read_chunks.insert(pos as u64);
                         Ok(())
                     }
@@ -753,6 +820,18 @@ pub(crate) fn scan(buf: &[u8]) -> Scan {
             break;
         }
     }
+    if data_end_seen && pos < data_limit && summary.is_some() {
+        // Records a writer put after its data end record: nothing reads them as data.
+        out.gaps.push(gap(
+            format!(
+                "{} bytes after the data end record, where the summary or the footer belongs: not read",
+                data_limit - pos
+            ),
+            pos,
+            data_limit,
+            out.messages.len(),
+        ));
+    }
     if !complete {
         out.truncated = true;
     } else if !data_end_seen {
@@ -774,30 +853,35 @@ pub(crate) fn scan(buf: &[u8]) -> Scan {
 /// gap that holds them, and a chunk or message count it lists and no gap accounts for is a gap
 /// of its own.
 fn cross_check(out: &mut Scan, summary: &Summary, read_chunks: &BTreeSet<u64>) {
+    let walk_gaps = GapsByByte::new(&out.gaps);
+    // The gaps this check adds, one per offset, after the walk's.
+    let mut missing: BTreeMap<u64, usize> = BTreeMap::new();
     for chunk in summary
         .chunks
         .iter()
         .filter(|c| !read_chunks.contains(&c.offset))
     {
-        let holder = out.gaps.iter_mut().find(|g| {
-            g.bytes.is_some_and(|(start, end)| {
-                (start..end.max(start.saturating_add(1))).contains(&chunk.offset)
-            })
-        });
+        let holder = walk_gaps
+            .first_holding(chunk.offset)
+            .or_else(|| missing.get(&chunk.offset).copied());
         match holder {
-            Some(g) => {
+            Some(i) => {
+                let g = &mut out.gaps[i];
                 let (first, last) = g.stated_times.unwrap_or((chunk.start_time, chunk.end_time));
                 g.stated_times = Some((first.min(chunk.start_time), last.max(chunk.end_time)));
             }
-            None => out.gaps.push(Gap {
-                reason: format!(
-                    "the chunk the summary lists at byte {} was not found there",
-                    chunk.offset
-                ),
-                bytes: Some((chunk.offset, chunk.offset)),
-                stated_times: Some((chunk.start_time, chunk.end_time)),
-                at: None,
-            }),
+            None => {
+                missing.insert(chunk.offset, out.gaps.len());
+                out.gaps.push(Gap {
+                    reason: format!(
+                        "the chunk the summary lists at byte {} was not found there",
+                        chunk.offset
+                    ),
+                    bytes: Some((chunk.offset, chunk.offset)),
+                    stated_times: Some((chunk.start_time, chunk.end_time)),
+                    at: None,
+                });
+            }
         }
     }
     if let Some(counts) = &summary.counts {
@@ -823,6 +907,46 @@ fn cross_check(out: &mut Scan, summary: &Summary, read_chunks: &BTreeSet<u64>) {
                 });
             }
         }
+    }
+}
+
+/// The walk's gaps with a byte range, for finding the first that holds an offset (a byte
+/// range `[start, end)`, an empty one holding its start) in logarithmic time. The walk
+/// records gaps in file order, so their starts never decrease; their ends may, so the search
+/// runs on the running maximum of the ends, which first exceeds an offset at the first gap
+/// that ends past it.
+struct GapsByByte {
+    /// (start, running maximum of the ends, index in the scan's gaps), in walk order.
+    entries: Vec<(u64, u64, usize)>,
+}
+
+impl GapsByByte {
+    fn new(gaps: &[Gap]) -> Self {
+        let mut reach = 0;
+        let entries = gaps
+            .iter()
+            .enumerate()
+            .filter_map(|(i, g)| {
+                g.bytes
+                    .map(|(start, end)| (start, end.max(start.saturating_add(1)), i))
+            })
+            .map(|(start, end, i)| {
+                reach = u64::max(reach, end);
+                (start, reach, i)
+            })
+            .collect();
+        Self { entries }
+    }
+
+    fn first_holding(&self, offset: u64) -> Option<usize> {
+        let started = self
+            .entries
+            .partition_point(|&(start, _, _)| start <= offset);
+        let first = self.entries[..started].partition_point(|&(_, reach, _)| reach <= offset);
+        self.entries
+            .get(first)
+            .filter(|_| first < started)
+            .map(|&(_, _, i)| i)
     }
 }
 

@@ -319,3 +319,77 @@ fn the_writer_refuses_chunks_the_reader_would_refuse() {
         .unwrap();
     assert!(matches!(e, RecordError::InvalidArgument { .. }), "{e:?}");
 }
+
+/// Where the data end record starts.
+fn data_end(bytes: &[u8]) -> usize {
+    let mut pos = mcap::MAGIC.len();
+    while bytes[pos] != op::DATA_END {
+        pos += 9 + u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+    }
+    pos
+}
+
+#[test]
+fn records_after_the_data_end_are_reported_not_dropped() {
+    let clean = record_bytes("after-end.mcap");
+    let first = chunks(&clean)[0];
+    let second = chunks(&clean)[1];
+    let end = data_end(&clean);
+    let end_record = end + 9 + 4;
+    // A chunk written after the data end record, and a footer that says there is no summary:
+    // everything between the data end and the footer is outside the data section.
+    let mut bytes = clean[..end_record].to_vec();
+    bytes.extend_from_slice(&clean[first..second]);
+    let after = bytes.len() - end_record;
+    let footer = clean.len() - mcap::MAGIC.len() - 29;
+    bytes.extend_from_slice(&clean[end_record..footer]);
+    let summary_bytes = footer - end_record;
+    bytes.push(op::FOOTER);
+    bytes.extend_from_slice(&20u64.to_le_bytes());
+    bytes.extend_from_slice(&[0; 20]);
+    bytes.extend_from_slice(mcap::MAGIC);
+    assert!(matches!(
+        read_record_bytes(&bytes, "after-end"),
+        Err(RecordError::Corrupt { .. })
+    ));
+    let record = read_record_bytes_with(&bytes, "after-end", &LENIENT).unwrap();
+    let span = record
+        .damage
+        .iter()
+        .find(|d| d.reason.contains("after the data end record"))
+        .expect("the bytes after the data end are listed");
+    assert!(
+        span.reason
+            .starts_with(&format!("{} bytes", after + summary_bytes)),
+        "{}",
+        span.reason
+    );
+    assert_eq!(
+        span.bytes,
+        Some((
+            end_record as u64,
+            (end_record + after + summary_bytes) as u64
+        ))
+    );
+    assert_eq!(record.joint_state.time_ns.len(), STEPS as usize);
+    samples_are_exact(&record);
+}
+
+#[test]
+fn definitions_of_a_damaged_chunk_do_not_take_effect() {
+    // The writer defines its channels in the chunks that first use them: with the first
+    // chunk's data broken, the later chunks' messages name channels nothing defined, so they
+    // are damage too, and without its metadata the file is no record even with gaps accepted.
+    let mut bytes = record_bytes("defs.mcap");
+    let first = chunks(&bytes)[0];
+    let (at, _) = compressed_part(&bytes, first);
+    bytes[at + 3] ^= 0x40;
+    let text = read_record_bytes_with(&bytes, "defs", &LENIENT)
+        .unwrap_err()
+        .to_string();
+    assert!(text.contains("no /metadata channel"), "{text}");
+    assert!(
+        text.contains("a message on channel 2 before its channel record"),
+        "{text}"
+    );
+}
