@@ -1,0 +1,204 @@
+"""A campaign, end to end: check the options, make or reopen the folder, identify the arm
+and tune the gains once (or read them back on ``--resume``), run every missing
+(scenario, plant, controller, mode), writing each row as it finishes, then the report."""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+from ..records import write_record
+from .basis import basis_from_state, basis_to_state, identify_arm, make_basis
+from .executor import Inline, OnRay
+from .folder import open_folder, read_state, write_state
+from .options import CampaignError, CampaignOptions, check
+from .results import ResultsTable, normalised, row_key
+from .runs import MODES, Basis, RunResult, RunSpec, row_columns
+from .tuning import Tuning
+
+RESULTS = "results.csv"
+RECORDS = "records"
+#: The plant of each scenario whose runs are recorded (MCAP) for the report's figures.
+RECORDED_PLANT = 0
+#: Options that decide the campaign's basis: a resumed campaign keeps its own.
+_BASIS_OPTIONS = ("duration", "seed", "controllers", "urdf", "base", "tip", "gains", "rated_payload",
+                  "excitation_iterations", "excitation_fundamental", "bandwidths")
+
+
+@dataclass
+class CampaignResult:
+    folder: Path
+    basis: Basis
+    rows: List[Dict[str, Any]]
+    state: Dict[str, Any]
+    ran: int
+    seconds: float
+    executor: str
+    warnings: List[str] = field(default_factory=list)
+    summary: Dict[str, Any] = field(default_factory=dict)
+    report_path: Optional[Path] = None
+
+
+def _specs(o: CampaignOptions) -> List[RunSpec]:
+    return [
+        RunSpec(s, i, c, m, record=i == RECORDED_PLANT)
+        for s in o.scenarios
+        for i in range(o.plants)
+        for c in o.controllers
+        for m in MODES
+    ]
+
+
+def _runner(pool: Any, table: Optional[ResultsTable] = None) -> Callable[[Basis, List[RunSpec]], Dict[Tuple[Any, ...], Any]]:
+    def run(basis: Basis, specs: List[RunSpec]) -> Dict[Tuple[Any, ...], Any]:
+        return {spec.key: result.row for spec, result in pool.map(basis, specs)}
+
+    return run
+
+
+def run_campaign(
+    options: CampaignOptions, progress: Callable[[str], None] = print, pool: Any = None
+) -> CampaignResult:
+    """The whole campaign; ``pool`` (an :class:`OnRay` or :class:`Inline`) defaults to the
+    options' choice."""
+    from .report import write_report
+
+    o = check(options)
+    started = time.perf_counter()
+    folder = open_folder(o.out, o.resume)
+    warnings: List[str] = []
+    state = read_state(folder) if o.resume else None
+    if state is not None:
+        _check_resume(o, state)
+    own_pool = pool is None
+    if pool is None:
+        pool = OnRay(o.workers, o.address) if o.use_ray else Inline()
+    progress(f"campaign: {folder}, runs on {pool.description}")
+    try:
+        if state is None:
+            try:
+                prepared, bench = identify_arm(o, folder, progress)
+            except BaseException:
+                if not o.resume and not (folder / RESULTS).exists():
+                    _remove_new(folder)
+                raise
+            basis, tuning, identification = make_basis(o, prepared, bench, _runner(pool), progress)
+            state = {
+                "options": _options_state(o),
+                "basis": basis_to_state(basis),
+                "tuning": _tuning_state(tuning),
+                "identification": identification,
+            }
+            write_state(folder, state)
+        basis = basis_from_state(state["basis"])
+        dof = len(basis.nominal.damping)
+        table = ResultsTable(folder / RESULTS, row_columns(dof))
+        try:
+            done = {row_key(r) for r in table.read(warnings.append)}
+        except ValueError as e:
+            raise CampaignError(str(e)) from None
+        todo = [s for s in _specs(o) if s.key not in done]
+        progress(
+            f"runs: {len(todo)} to run ({len(done)} already in {RESULTS}), {o.duration:g} s each, "
+            f"{len(o.scenarios)} scenarios x {o.plants} plants x {len(o.controllers)} controllers x {len(MODES)} modes"
+        )
+        (folder / RECORDS).mkdir(exist_ok=True)
+        ran = 0
+        bar = _bar(len(todo), o.progress_bar)
+        try:
+            for spec, result in pool.map(basis, todo):
+                table.append(result.row)
+                _keep_record(folder, spec, result)
+                ran += 1
+                bar.update(1)
+        finally:
+            bar.close()
+    finally:
+        if own_pool:
+            pool.close()
+    rows = table.read(warnings.append)
+    warnings += list(state["tuning"]["warnings"])
+    result = CampaignResult(
+        folder=folder, basis=basis, rows=rows, state=state, ran=ran, seconds=time.perf_counter() - started,
+        executor=pool.description, warnings=warnings,
+    )
+    write_report(result, o)
+    return result
+
+
+def _keep_record(folder: Path, spec: RunSpec, result: RunResult) -> None:
+    if result.record is not None:
+        write_record(folder / RECORDS / f"{spec.scenario}_{spec.controller}_{spec.mode}.mcap", result.record)
+
+
+class _NoBar:
+    def update(self, n: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _bar(total: int, show: bool) -> Any:
+    if not show or total == 0:
+        return _NoBar()
+    try:
+        from tqdm import tqdm  # type: ignore[import-untyped]
+    except ImportError:
+        return _NoBar()
+    return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True, smoothing=0.1)
+
+
+def _remove_new(folder: Path) -> None:
+    """Removes a campaign folder this call made that holds nothing but its marker (the
+    identification failed before anything was kept)."""
+    from .folder import MARKER
+
+    try:
+        names = {p.name for p in folder.iterdir()}
+        if names <= {MARKER, "identification"}:
+            for p in folder.iterdir():
+                if p.is_dir() and not p.is_symlink():
+                    for f in p.iterdir():
+                        if f.is_file() and not f.is_symlink() and f.suffix == ".mcap":
+                            f.unlink()
+                    p.rmdir()
+                elif p.name == MARKER:
+                    p.unlink()
+            folder.rmdir()
+    except OSError:
+        pass
+
+
+def _options_state(o: CampaignOptions) -> Dict[str, Any]:
+    d = asdict(o)
+    out = {k: (None if d[k] is None else (str(d[k]) if isinstance(d[k], Path) else d[k])) for k in _BASIS_OPTIONS}
+    out["controllers"] = list(o.controllers)
+    out["bandwidths"] = list(o.bandwidths)
+    return out
+
+
+def _check_resume(o: CampaignOptions, state: Dict[str, Any]) -> None:
+    stored = state["options"]
+    now = _options_state(o)
+    different = [k for k in _BASIS_OPTIONS if stored.get(k) != now.get(k)]
+    if different:
+        k = different[0]
+        raise CampaignError(
+            f"--resume: the campaign in this folder was run with {k} = {stored.get(k)!r}, not {now.get(k)!r}; "
+            "give the same options (only --plants, --scenarios, --workers and --address may change)"
+        )
+
+
+def _tuning_state(t: Tuning) -> Dict[str, Any]:
+    return {
+        "chosen": t.chosen,
+        "candidates": {c: [x.to_dict() for x in cands] for c, cands in t.candidates.items()},
+        "warnings": t.warnings,
+    }
+
+
+__all__ = ["CampaignError", "CampaignOptions", "CampaignResult", "run_campaign", "normalised"]

@@ -1,0 +1,94 @@
+"""Where the runs run: on Ray (a local instance with every core by default, or an existing
+cluster), or in this process one after the other (the reference the Ray path is tested
+against, and a campaign without Ray installed).
+
+Both yield each run's result as soon as it has finished, in the order they finish; the
+caller writes it down at once. A run whose worker died (Ray retries it first) comes back as
+a failed row, never as the end of the campaign.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
+
+from .runs import Basis, RunResult, RunSpec, plant_draw, run_one
+
+#: How often Ray runs a task again whose worker died before it gives up on that run.
+RETRIES = 2
+
+
+class Inline:
+    """Runs one after the other in this process."""
+
+    workers = 1
+    description = "in this process, one run at a time"
+
+    def map(self, basis: Basis, specs: Sequence[RunSpec]) -> Iterator[Tuple[RunSpec, RunResult]]:
+        for spec in specs:
+            yield spec, run_one(basis, spec)
+
+    def close(self) -> None:
+        pass
+
+
+class OnRay:
+    """Runs as Ray tasks, one CPU each."""
+
+    def __init__(self, workers: Optional[int] = None, address: Optional[str] = None) -> None:
+        import ray
+
+        self._ray = ray
+        self._started = False
+        if not ray.is_initialized():
+            if address:
+                ray.init(address=address, logging_level=logging.WARNING)
+            else:
+                ray.init(num_cpus=workers, include_dashboard=False, logging_level=logging.WARNING)
+            self._started = True
+        self.workers = int(ray.cluster_resources().get("CPU", 1))  # type: ignore[no-untyped-call]
+        where = f"the Ray cluster at {address}" if address else "a local Ray instance"
+        self.description = f"{where}, {self.workers} workers"
+        self._task = ray.remote(num_cpus=1, max_retries=RETRIES)(run_one)
+
+    def map(self, basis: Basis, specs: Sequence[RunSpec]) -> Iterator[Tuple[RunSpec, RunResult]]:
+        ray = self._ray
+        shared = ray.put(basis)
+        pending: Dict[Any, RunSpec] = {self._task.remote(shared, spec): spec for spec in specs}
+        try:
+            while pending:
+                done, _ = ray.wait(list(pending), num_returns=1)
+                for ref in done:
+                    spec = pending.pop(ref)
+                    try:
+                        result = ray.get(ref)
+                    except ray.exceptions.RayError as e:
+                        result = lost_run(basis, spec, e)
+                    yield spec, result
+        finally:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+
+    def close(self) -> None:
+        if self._started:
+            self._ray.shutdown()
+
+
+def lost_run(basis: Basis, spec: RunSpec, error: BaseException) -> RunResult:
+    """The row of a run that did not come back (its worker died ``RETRIES + 1`` times)."""
+    draw = plant_draw(basis, spec.scenario, spec.index)
+    first = str(error).strip().splitlines()[0] if str(error).strip() else ""
+    row = {
+        "scenario": spec.scenario,
+        "plant": spec.index,
+        "controller": spec.controller,
+        "mode": spec.mode,
+        **draw.parameters(basis.nominal),
+        "status": "failed",
+        "error": f"the run was lost ({type(error).__name__}: {first})"[:500],
+    }
+    return RunResult(row=row)
+
+
+def executor(workers: Optional[int], address: Optional[str], use_ray: bool = True) -> Any:
+    return OnRay(workers, address) if use_ray else Inline()

@@ -1,0 +1,84 @@
+"""A campaign's folder. The bench's rules for a user's files hold (see
+:mod:`zerog.bench.report_folder`, whose checks it reuses): a new campaign goes only into a
+new or empty folder, never through a link, never the current folder or a mount point. Unlike
+a bench report it is written while the campaign runs (each run as it finishes, so nothing is
+lost), so it is made at once, with a marker saying it is a zerog campaign; ``--resume`` is
+the one way to write into an existing folder, and only into one with that marker."""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+from pathlib import Path
+from typing import Any, Dict, Optional
+
+from ..bench.report_folder import claim
+from .options import CampaignError
+
+MARKER = ".zerog-campaign.json"
+_KIND = "zerog campaign"
+#: What the campaign keeps to continue: the identified arm, the trajectory and the gains.
+STATE = "campaign.json"
+
+
+def is_campaign(folder: Path) -> bool:
+    marker = folder / MARKER
+    try:
+        info = os.lstat(marker)
+        if not stat.S_ISREG(info.st_mode) or info.st_size > 2**16:
+            return False
+        return bool(json.loads(marker.read_text()).get("kind") == _KIND)
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def open_folder(out: Path, resume: bool) -> Path:
+    """The campaign's folder, checked: a new one made (``resume`` False), or an existing
+    campaign to continue."""
+    target = Path(os.path.abspath(out))
+    name = f"output folder {str(target)!r}"
+    if resume:
+        try:
+            info = os.lstat(target)
+        except FileNotFoundError:
+            raise CampaignError(f"{name} does not exist: --resume continues a campaign, drop it to start one") from None
+        except OSError as e:
+            raise CampaignError(f"{name} cannot be read: {e.strerror or e}") from None
+        if stat.S_ISLNK(info.st_mode):
+            raise CampaignError(f"{name} is a symbolic link: give the folder it points to, zerog does not follow links")
+        if not stat.S_ISDIR(info.st_mode) or not is_campaign(target):
+            raise CampaignError(f"{name} is not a zerog campaign (it has no {MARKER}): --resume continues only a campaign")
+        return target
+    if target.is_dir() and not target.is_symlink() and is_campaign(target):
+        raise CampaignError(f"{name} holds a zerog campaign: pass --resume to continue it, or choose another --out")
+    folder = claim(target, False, CampaignError)
+    try:
+        (folder.staging / MARKER).write_text(json.dumps({"kind": _KIND, "version": 1}))
+        # rename(2) replaces only a missing or empty folder: a file put there meanwhile is kept.
+        os.rename(folder.staging, folder.target)
+    except OSError as e:
+        folder.discard()
+        raise CampaignError(f"{name} changed while the campaign started ({e.strerror or e}): choose another --out") from None
+    return folder.target
+
+
+def read_state(folder: Path) -> Optional[Dict[str, Any]]:
+    path = folder / STATE
+    if not path.exists():
+        return None
+    try:
+        data: Dict[str, Any] = json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        raise CampaignError(f"{str(path)!r} cannot be read ({e}): the campaign cannot continue; start a new one") from None
+    return data
+
+
+def write_state(folder: Path, state: Dict[str, Any]) -> None:
+    path = folder / STATE
+    temporary = folder / (STATE + ".part")
+    with open(temporary, "w") as f:
+        f.write(json.dumps(state, indent=1))
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(temporary, path)

@@ -1,0 +1,178 @@
+"""`zerog campaign` on a small campaign: its rows on a local Ray with two workers equal the
+rows of the same campaign run in this process (same seeds), `--resume` runs only the missing
+runs and gives the same table, a failing run is a row with its error, the rows of one plant
+share its draw (paired), the report and summary have every part, and bad input is refused in
+one line before any long work."""
+
+import csv
+import json
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from zerog.campaign import CampaignOptions, main, run_campaign
+from zerog.campaign.campaign import RESULTS
+from zerog.campaign.folder import MARKER, STATE
+from zerog.campaign.runs import RunSpec, run_one
+from zerog.campaign.scenarios import FAMILIES
+
+SMALL = dict(
+    plants=2,
+    scenarios=["nominal", "all"],
+    duration=2.0,
+    controllers=["pd_plus", "variable_structure"],
+    excitation_iterations=3,
+    excitation_fundamental=1.0,
+    bandwidths=(14.142, 28.284),
+    progress_bar=False,
+)
+#: Columns that differ between two runs of the same campaign: how long each run took.
+TIMING = {"wall_seconds"}
+
+
+def rows_of(folder):
+    with open(folder / RESULTS, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {(r["scenario"], r["plant"], r["controller"], r["mode"]): {k: v for k, v in r.items() if k not in TIMING} for r in rows}
+
+
+@pytest.fixture(scope="module")
+def inline(tmp_path_factory):
+    out = tmp_path_factory.mktemp("campaign") / "inline"
+    result = run_campaign(CampaignOptions(out=out, use_ray=False, **SMALL), progress=lambda _: None)
+    return out, result
+
+
+def resumable_copy(source, target):
+    """A campaign folder with the source's identification and gains but no runs yet."""
+    target.mkdir()
+    for name in (MARKER, STATE):
+        shutil.copy(source / name, target / name)
+    return target
+
+
+def test_rows_on_ray_with_two_workers_equal_the_sequential_rows(inline, tmp_path):
+    ray = pytest.importorskip("ray")
+    from zerog.campaign.executor import OnRay
+
+    out, _ = inline
+    copy = resumable_copy(out, tmp_path / "ray")
+    ray.init(num_cpus=2, include_dashboard=False)
+    try:
+        pool = OnRay()
+        assert pool.workers == 2
+        result = run_campaign(CampaignOptions(out=copy, resume=True, figures=False, **SMALL), progress=lambda _: None, pool=pool)
+    finally:
+        ray.shutdown()
+    assert result.ran == 2 * 2 * 2 * 2
+    assert rows_of(copy) == rows_of(out)
+
+
+def test_every_run_is_a_row_and_the_rows_of_a_plant_share_its_draw(inline):
+    out, result = inline
+    rows = rows_of(out)
+    assert len(rows) == 2 * 2 * 2 * 2
+    assert all(r["status"] == "ok" for r in rows.values()), [r["error"] for r in rows.values() if r["status"] != "ok"]
+    draw_columns = [c for c in next(iter(rows.values())) if "scale" in c or c.startswith(("payload", "plant_seed", "delay", "encoder"))]
+    for scenario in SMALL["scenarios"]:
+        for plant in ("0", "1"):
+            draws = {tuple(r[c] for c in draw_columns) for k, r in rows.items() if k[:2] == (scenario, plant)}
+            assert len(draws) == 1  # every controller and mode on the same plant
+    # "all" draws every family's perturbation; "nominal" none but the noise.
+    nominal = rows[("nominal", "0", "pd_plus", "ground")]
+    everything = rows[("all", "0", "pd_plus", "ground")]
+    assert float(nominal["payload_mass"]) == 0 and float(nominal["dry_scale_j1"]) == 1 and nominal["delay_steps"] == "1"
+    assert float(everything["payload_mass"]) > 0 and float(everything["dry_scale_j1"]) != 1
+    assert float(everything["mass_scale_j2"]) != 1 and float(everything["noise_scale"]) > 1
+    assert nominal["plant_seed"] != rows[("nominal", "1", "pd_plus", "ground")]["plant_seed"]
+
+
+def test_resume_runs_only_what_is_missing(inline, tmp_path):
+    out, _ = inline
+    copy = tmp_path / "resumed"
+    shutil.copytree(out, copy)
+    lines = (copy / RESULTS).read_text().splitlines(keepends=True)
+    # Five whole rows lost and a sixth cut short mid-write, as a killed campaign leaves them.
+    (copy / RESULTS).write_text("".join(lines[:-6]) + lines[-6][:40])
+    result = run_campaign(CampaignOptions(out=copy, resume=True, use_ray=False, figures=False, **SMALL), progress=lambda _: None)
+    assert result.ran == 6
+    assert any("cut short" in w for w in result.warnings)
+    assert rows_of(copy) == rows_of(out)
+    again = run_campaign(CampaignOptions(out=copy, resume=True, use_ray=False, figures=False, **SMALL), progress=lambda _: None)
+    assert again.ran == 0
+
+
+def test_a_failing_run_is_a_row_with_its_error(inline):
+    _, result = inline
+    bad = {"kp": [1.0] * 6, "kd": [float("nan")] * 6}
+    outcome = run_one(result.basis, RunSpec("nominal", 0, "pd_plus", "ground", gains=bad))
+    assert outcome.row["status"] == "failed"
+    assert outcome.row["error"] and "\n" not in outcome.row["error"]
+    assert outcome.row["scenario"] == "nominal" and outcome.row["plant_seed"]
+
+
+def test_the_report_has_every_part(inline):
+    out, result = inline
+    text = (out / "report.md").read_text()
+    for heading in ["## Verdict", "## Rankings", "## Win rates", "## The paper's claims", "## The paper's premise", "## Gains: the rule", "## Identification"]:
+        assert heading in text
+    assert text.split("## Verdict\n\n", 1)[1].startswith("Take ")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["runs"] == 16 and set(summary["scenarios"]) == {"nominal", "all"}
+    for scenario in summary["scenarios"].values():
+        pair = scenario["modes"]["space"]["pairs"]["pd_plus|variable_structure"]
+        assert pair["plants"] == 2 and 0 <= pair["win_rate"] <= 1
+        assert pair["verdict"] in ("better", "worse", "not distinguishable")
+        assert scenario["premise"]["plants"] == 2
+    # Each controller's gains come from its own tuning, chosen among its candidates.
+    for c in SMALL["controllers"]:
+        assert summary["tuning"]["chosen"][c] in SMALL["bandwidths"]
+    for name in ("box_ground.png", "box_space.png", "cdf_ground.png", "cdf_space.png", "win_rates_space.png", "errors_plant0_ground.png"):
+        assert (out / "figures" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in (out / "records").iterdir()) == sorted(
+        f"{s}_{c}_{m}.mcap" for s in SMALL["scenarios"] for c in SMALL["controllers"] for m in ("ground", "space")
+    )
+
+
+def test_a_new_campaign_into_an_existing_one_is_refused(inline, capsys):
+    out, _ = inline
+    before = sorted(p.name for p in out.iterdir())
+    assert main(["--out", str(out), "--plants", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "holds a zerog campaign" in err and "--resume" in err and err.count("\n") == 1
+    assert sorted(p.name for p in out.iterdir()) == before
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--plants", "0"], "plants: expected an integer from 1"),
+        (["--scenarios", "payload,bogus"], "scenarios: expected some of"),
+        (["--controllers", "pd+,nope"], "controller 'nope'"),
+        (["--duration", "nan"], "duration: expected a number"),
+        (["--workers", "0"], "workers: expected an integer"),
+        (["--resume"], "does not exist: --resume continues a campaign"),
+        (["--rated-payload", "-1"], "rated payload"),
+    ],
+)
+def test_bad_input_is_one_line_before_any_work(tmp_path, capsys, args, words):
+    out = tmp_path / "never"
+    assert main(["--out", str(out)] + args) == 2
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_a_folder_with_someone_elses_files_is_refused(tmp_path, capsys):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "thesis.tex").write_text("keep me")
+    assert main(["--out", str(out), "--no-progress"]) == 2
+    assert "not empty" in capsys.readouterr().err
+    assert [p.name for p in out.iterdir()] == ["thesis.tex"]
+
+
+def test_the_families_are_the_issues():
+    assert set(FAMILIES) == {"nominal", "payload", "friction", "armature", "delay", "encoder", "mass", "all"}
