@@ -94,14 +94,21 @@ def test_resume_runs_only_what_is_missing(inline, tmp_path):
     copy = tmp_path / "resumed"
     shutil.copytree(out, copy)
     lines = (copy / RESULTS).read_text().splitlines(keepends=True)
-    # Five whole rows lost and a sixth cut short mid-write, as a killed campaign leaves them.
+    # A run whose worker died (its row says so), five whole rows lost and a sixth cut short
+    # mid-write, as a killed campaign leaves them.
+    header = lines[0].rstrip("\n").split(",")
+    cells = next(csv.reader([lines[3]]))
+    lost = [c if h in ("scenario", "plant", "controller", "mode") or "scale" in h else "" for h, c in zip(header, cells)]
+    lost[header.index("status")], lost[header.index("error")] = "failed", "the run was lost (WorkerCrashedError: gone)"
+    lines[3] = ",".join(lost) + "\n"
     (copy / RESULTS).write_text("".join(lines[:-6]) + lines[-6][:40])
     result = run_campaign(CampaignOptions(out=copy, resume=True, use_ray=False, figures=False, **SMALL), progress=lambda _: None)
-    assert result.ran == 6
+    assert result.ran == 7
     assert any("cut short" in w for w in result.warnings)
     assert rows_of(copy) == rows_of(out)
     again = run_campaign(CampaignOptions(out=copy, resume=True, use_ray=False, figures=False, **SMALL), progress=lambda _: None)
     assert again.ran == 0
+    assert len(again.rows) == 16 and all(r["status"] == "ok" for r in again.rows)
 
 
 def test_a_failing_run_is_a_row_with_its_error(inline):
@@ -176,3 +183,14 @@ def test_a_folder_with_someone_elses_files_is_refused(tmp_path, capsys):
 
 def test_the_families_are_the_issues():
     assert set(FAMILIES) == {"nominal", "payload", "friction", "armature", "delay", "encoder", "mass", "all"}
+
+
+def test_the_zerog_command_runs_the_campaign(tmp_path, capsys):
+    from zerog import cli
+
+    assert cli.main(["campaign", "--out", str(tmp_path / "c"), "--plants", "-3"]) == 2
+    assert "zerog campaign: plants: expected an integer from 1" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["campaign", "--help"])
+    assert exit_.value.code == 0
+    assert "--resume" in capsys.readouterr().out

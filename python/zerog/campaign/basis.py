@@ -5,7 +5,7 @@ controller's gains by the rule of :mod:`zerog.campaign.tuning` (or the gains fil
 from __future__ import annotations
 
 import math
-import shutil
+import os
 from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Tuple
@@ -49,8 +49,10 @@ def bench_options(o: CampaignOptions, out: Path) -> BenchOptions:
 def identify_arm(o: CampaignOptions, folder: Path, progress: Callable[[str], None]) -> Tuple[Any, Any]:
     """The bench's preparation (every check of the URDF, gains file and numbers) and its
     identification; the excitation and held-out records are kept in ``identification/``."""
+    # The bench writes into a staging folder beside its --out, inside the campaign folder;
+    # --out itself is never made (the records are moved out of the staging folder).
     try:
-        prepared = prepare(bench_options(o, folder / "identification"))
+        prepared = prepare(bench_options(o, folder / "identification-bench"))
     except CampaignError:
         raise
     except ValueError as e:
@@ -63,7 +65,9 @@ def identify_arm(o: CampaignOptions, folder: Path, progress: Callable[[str], Non
         kept = folder / "identification"
         kept.mkdir(exist_ok=True)
         for name in ("excitation.mcap", "validation.mcap"):
-            shutil.move(str(prepared.folder.staging / "records" / name), str(kept / name))
+            # A campaign interrupted after its identification and resumed replaces its own
+            # earlier records.
+            os.replace(prepared.folder.staging / "records" / name, kept / name)
     finally:
         prepared.folder.discard()
     return prepared, result

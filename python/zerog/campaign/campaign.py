@@ -4,6 +4,7 @@ and tune the gains once (or read them back on ``--resume``), run every missing
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 import time
 from dataclasses import asdict, dataclass, field
@@ -12,7 +13,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from ..records import write_record
 from .basis import basis_from_state, basis_to_state, identify_arm, make_basis
-from .executor import Inline, OnRay
+from .executor import LOST, Inline, OnRay
 from .folder import open_folder, read_state, write_state
 from .options import CampaignError, CampaignOptions, check
 from .results import ResultsTable, normalised, row_key
@@ -38,6 +39,9 @@ class CampaignResult:
     seconds: float
     executor: str
     warnings: List[str] = field(default_factory=list)
+    #: The run phase of this invocation: runs, seconds, runs per minute, simulated seconds
+    #: per wall-clock second, workers.
+    throughput: Dict[str, Any] = field(default_factory=dict)
     summary: Dict[str, Any] = field(default_factory=dict)
     report_path: Optional[Path] = None
 
@@ -67,6 +71,8 @@ def run_campaign(
     from .report import write_report
 
     o = check(options)
+    if pool is None and o.use_ray and importlib.util.find_spec("ray") is None:
+        raise CampaignError("Ray is not installed: pip install 'zerog[campaign]' (or ray), or run in this process")
     started = time.perf_counter()
     folder = open_folder(o.out, o.resume)
     warnings: List[str] = []
@@ -97,7 +103,7 @@ def run_campaign(
         dof = len(basis.nominal.damping)
         table = ResultsTable(folder / RESULTS, row_columns(dof))
         try:
-            done = {row_key(r) for r in table.read(warnings.append)}
+            done = {k for k, r in _latest(table.read(warnings.append)).items() if not str(r["error"]).startswith(LOST)}
         except ValueError as e:
             raise CampaignError(str(e)) from None
         todo = [s for s in _specs(o) if s.key not in done]
@@ -107,26 +113,48 @@ def run_campaign(
         )
         (folder / RECORDS).mkdir(exist_ok=True)
         ran = 0
+        simulated = 0.0
         bar = _bar(len(todo), o.progress_bar)
+        runs_started = time.perf_counter()
         try:
             for spec, result in pool.map(basis, todo):
                 table.append(result.row)
                 _keep_record(folder, spec, result)
                 ran += 1
+                simulated += float(result.row.get("simulated_seconds") or 0.0)
                 bar.update(1)
         finally:
             bar.close()
+        run_seconds = time.perf_counter() - runs_started
+        throughput = {
+            "runs": ran,
+            "seconds": run_seconds,
+            "runs_per_minute": 60 * ran / run_seconds if run_seconds > 0 and ran else None,
+            "simulated_seconds_per_wall_second": simulated / run_seconds if run_seconds > 0 and ran else None,
+            "workers": pool.workers,
+        }
+        if ran:
+            progress(
+                f"runs: {ran} in {run_seconds:.0f} s on {pool.workers} workers: {throughput['runs_per_minute']:.1f} runs/min, "
+                f"{throughput['simulated_seconds_per_wall_second']:.1f} simulated s per wall s"
+            )
     finally:
         if own_pool:
             pool.close()
-    rows = table.read(warnings.append)
+    rows = list(_latest(table.read(warnings.append)).values())
     warnings += list(state["tuning"]["warnings"])
     result = CampaignResult(
         folder=folder, basis=basis, rows=rows, state=state, ran=ran, seconds=time.perf_counter() - started,
-        executor=pool.description, warnings=warnings,
+        executor=pool.description, warnings=warnings, throughput=throughput,
     )
     write_report(result, o)
     return result
+
+
+def _latest(rows: List[Dict[str, Any]]) -> Dict[Tuple[str, int, str, str], Dict[str, Any]]:
+    """The last row of each run: a run lost with its worker and run again on ``--resume`` has
+    two rows, the later one counts."""
+    return {row_key(r): r for r in rows}
 
 
 def _keep_record(folder: Path, spec: RunSpec, result: RunResult) -> None:

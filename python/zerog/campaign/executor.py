@@ -16,6 +16,8 @@ from .runs import Basis, RunResult, RunSpec, plant_draw, run_one
 
 #: How often Ray runs a task again whose worker died before it gives up on that run.
 RETRIES = 2
+#: The error of a run that did not come back: ``--resume`` runs it again.
+LOST = "the run was lost"
 
 
 class Inline:
@@ -85,7 +87,7 @@ def lost_run(basis: Basis, spec: RunSpec, error: BaseException) -> RunResult:
         "mode": spec.mode,
         **draw.parameters(basis.nominal),
         "status": "failed",
-        "error": f"the run was lost ({type(error).__name__}: {first})"[:500],
+        "error": f"{LOST} ({type(error).__name__}: {first})"[:500],
     }
     return RunResult(row=row)
 

@@ -281,6 +281,13 @@ def markdown(result: Any, options: Any, analysis: Dict[str, Any], figures: List[
     ]
     lines += [f"![{Path(f).stem}](figures/{f})" for f in figures]
     lines += ["", f"Wall time of this invocation: {result.seconds:.0f} s, {result.ran} runs.", ""]
+    t = result.throughput
+    if t.get("runs"):
+        lines[-1:-1] = [
+            f"Its runs took {t['seconds']:.0f} s on {t['workers']} workers: {t['runs_per_minute']:.1f} runs per minute, "
+            f"{t['simulated_seconds_per_wall_second']:.1f} simulated seconds per wall-clock second.",
+            "",
+        ]
     return "\n".join(lines)
 
 
@@ -400,6 +407,7 @@ def write_report(result: Any, options: Any) -> Path:
         "executor": result.executor,
         "seconds": result.seconds,
         "runs_this_invocation": result.ran,
+        "throughput": result.throughput,
     }
     (result.folder / "summary.json").write_text(json.dumps(_finite(summary), indent=1, default=_json, allow_nan=False))
     path = result.folder / "report.md"

@@ -80,13 +80,13 @@ def paired(values: Dict[str, Dict[int, Optional[float]]], a: str, b: str, seed: 
     else:
         ci = sp.bootstrap(
             (diff,), np.mean, confidence_level=CONFIDENCE, n_resamples=RESAMPLES, method="BCa",
-            random_state=np.random.default_rng(seed),
+            rng=np.random.default_rng(seed),
         ).confidence_interval
         low, high = float(ci.low), float(ci.high)
         if not (math.isfinite(low) and math.isfinite(high)):  # BCa degenerate: the percentile interval
             ci = sp.bootstrap(
                 (diff,), np.mean, confidence_level=CONFIDENCE, n_resamples=RESAMPLES, method="percentile",
-                random_state=np.random.default_rng(seed),
+                rng=np.random.default_rng(seed),
             ).confidence_interval
             low, high = float(ci.low), float(ci.high)
     verdict = "better" if high < 0 else "worse" if low > 0 else "not distinguishable"
