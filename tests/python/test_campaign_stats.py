@@ -72,3 +72,25 @@ def test_the_phase_margin_of_pd_on_an_inertia_matches_the_closed_form():
     margin = phase_margin("pd_plus", {"kp": [j * w * w], "kd": [2 * j * w]}, np.array([j]), 0, 1e-9, None)
     crossover = w * np.sqrt(2 + np.sqrt(5))
     assert abs(margin[0] - np.degrees(np.arctan(2 * crossover / w))) < 0.1
+
+
+def test_a_negligible_difference_gives_no_plant_count():
+    rng = np.random.default_rng(3)
+    base = np.exp(rng.normal(-4, 1, 10))
+    d = rng.normal(0, 0.3, 10)
+    d -= d.mean() - 1e-5  # a mean difference far below its spread
+    p = stats.paired(values(a=base * np.exp(d), b=base), "a", "b")
+    assert p["verdict"] == "not distinguishable" and p["plants_needed"] is None and p["negligible"]
+
+
+def test_the_reversed_comparison_is_the_comparison_made_the_other_way():
+    rng = np.random.default_rng(4)
+    base = np.exp(rng.normal(-4, 1, 12))
+    v = values(a=base * np.exp(rng.normal(-0.2, 0.2, 12)), b=base)
+    both = stats.all_pairs(v, ["a", "b"])
+    direct = stats.paired(v, "b", "a")
+    r = both["b|a"]
+    assert r["verdict"] == direct["verdict"] == "worse"
+    assert abs(r["ratio"] - direct["ratio"]) < 1e-12 and abs(r["win_rate"] - direct["win_rate"]) < 1e-12
+    # BCa intervals of -d are those of d mirrored, up to the resampling.
+    assert np.allclose(r["ci"], direct["ci"], rtol=0.02)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
@@ -31,21 +31,24 @@ def analyse(rows: Sequence[Dict[str, Any]], scenarios: Sequence[str], controller
         entry: Dict[str, Any] = {"modes": {}}
         for m in MODES:
             values = stats.table(rows, s, m, PRIMARY)
-            pairs = {f"{a}|{b}": stats.paired(values, a, b, seed) for a in controllers for b in controllers if a != b}
+            pairs = stats.all_pairs(values, controllers, seed)
             entry["modes"][m] = {
-                "ranking": stats.ranking(values, controllers, seed),
+                "ranking": stats.ranking(values, controllers, seed, pairs),
                 "pairs": pairs,
                 "failed": {c: sum(1 for v in values.get(c, {}).values() if v is None) for c in controllers},
                 "runs": {c: len(values.get(c, {})) for c in controllers},
             }
         entry["premise"] = stats.premise(stats.table(rows, s, "ground", PRIMARY), stats.table(rows, s, "space", PRIMARY), controllers)
-        entry["claims"] = claims(rows, s, controllers, seed)
+        entry["claims"] = claims(rows, s, controllers, seed, entry["modes"]["ground"]["pairs"])
         out["scenarios"][s] = entry
     out["verdict"], out["take"] = verdict(out["scenarios"], controllers)
     return out
 
 
-def claims(rows: Sequence[Dict[str, Any]], scenario: str, controllers: Sequence[str], seed: int) -> List[Dict[str, Any]]:
+def claims(
+    rows: Sequence[Dict[str, Any]], scenario: str, controllers: Sequence[str], seed: int,
+    pairs: Optional[Dict[str, Dict[str, Any]]] = None,
+) -> List[Dict[str, Any]]:
     """The paper's claims over the plants of ``scenario`` (ground runs, as the paper's)."""
     found: List[Dict[str, Any]] = []
     if "variable_structure" in controllers and "pd_plus" in controllers:
@@ -57,7 +60,10 @@ def claims(rows: Sequence[Dict[str, Any]], scenario: str, controllers: Sequence[
         worst = stats.table(rows, scenario, "ground", PRIMARY)
         singles = [c for c in ("variable_structure", "pd_plus") if c in controllers]
         if singles:
-            ps = [stats.paired(worst, "cascaded_pd_plus", c, seed) for c in singles]
+            # The ground comparisons of the rankings, made again here only when not made there.
+            ps = [stats.paired(worst, "cascaded_pd_plus", c, seed) for c in singles] if pairs is None else [
+                pairs[f"cascaded_pd_plus|{c}"] for c in singles
+            ]
             found.append({"claim": "cascaded PD+ tracks better than the single-loop VS and PD+", "holds": _holds(ps), "evidence": ps})
     worst = stats.table(rows, scenario, "ground", PRIMARY)
     for c, bound in (("cascaded_pd_plus", CASCADE_BOUND), ("variable_structure", SINGLE_LOOP_BOUND), ("pd_plus", SINGLE_LOOP_BOUND)):
@@ -100,6 +106,7 @@ def verdict(scenarios: Dict[str, Any], controllers: Sequence[str]) -> Tuple[str,
     tied: Dict[str, List[str]] = {}
     worse: Dict[str, List[str]] = {}
     needed: Dict[str, List[int]] = {}
+    small: Set[str] = set()
     for s, entry in scenarios.items():
         for c in controllers:
             if c == take:
@@ -109,6 +116,8 @@ def verdict(scenarios: Dict[str, Any], controllers: Sequence[str]) -> Tuple[str,
             bucket.setdefault(c, []).append(s)
             if p["verdict"] == "not distinguishable" and p["plants_needed"]:
                 needed.setdefault(c, []).append(p["plants_needed"])
+            if p.get("negligible"):
+                small.add(c)
     parts = []
     for c in controllers:
         if c == take:
@@ -117,7 +126,10 @@ def verdict(scenarios: Dict[str, Any], controllers: Sequence[str]) -> Tuple[str,
         if c in better:
             words.append(f"better than {TITLES[c]} on {', '.join(better[c])} with 95 % confidence")
         if c in tied:
-            more = f" (about {max(needed[c])} plants would resolve it)" if c in needed else ""
+            more = (
+                f" (about {max(needed[c])} plants would resolve it)" if c in needed
+                else " (a difference too small to resolve)" if c in small else ""
+            )
             words.append(f"not distinguishable from {TITLES[c]} on {', '.join(tied[c])}{more}")
         if c in worse:
             words.append(f"worse than {TITLES[c]} on {', '.join(worse[c])} with 95 % confidence")
@@ -148,6 +160,8 @@ def _pair_text(p: Dict[str, Any]) -> str:
     text = f"x{p['ratio']:.3g} {interval}, wins {_g(p['win_rate'])}, n={p['plants']}: {p['verdict']}"
     if p.get("plants_needed"):
         text += f" (~{p['plants_needed']} plants to resolve)"
+    elif p.get("negligible"):
+        text += f" (more than {stats.MAX_NEEDED} plants to resolve: a negligible difference)"
     return text
 
 
@@ -305,7 +319,9 @@ def figures(result: Any, options: Any, analysis: Dict[str, Any], folder: Path) -
         return names
 
     def save(fig: Any, name: str) -> None:
-        fig.tight_layout()
+        # Fixed margins: tight_layout measures every tick label of every panel, seconds per
+        # figure of 8 log-scaled panels.
+        fig.subplots_adjust(left=0.07, right=0.98, bottom=0.14, top=0.9, wspace=0.35, hspace=0.7)
         fig.savefig(folder / name, dpi=80)
         plt.close(fig)
         names.append(name)

@@ -23,6 +23,8 @@ from scipy import stats as sp  # type: ignore[import-untyped]
 
 CONFIDENCE = 0.95
 RESAMPLES = 9999
+#: The most plants an estimate of the plants needed is given for.
+MAX_NEEDED = 10_000
 #: z of the two-sided 5 % level and of 80 % power.
 _Z = 1.959964 + 0.841621
 
@@ -70,7 +72,7 @@ def paired(values: Dict[str, Dict[int, Optional[float]]], a: str, b: str, seed: 
         "failed_b": sum(1 for p in plants if vb[p] is None),
     }
     if n == 0:
-        result.update(ratio=None, ci=None, verdict="not distinguishable", plants_needed=None)
+        result.update(ratio=None, ci=None, verdict="not distinguishable", plants_needed=None, negligible=False)
         return result
     mean = float(diff.mean())
     if n < 3 or float(np.ptp(diff)) == 0.0:
@@ -92,8 +94,12 @@ def paired(values: Dict[str, Dict[int, Optional[float]]], a: str, b: str, seed: 
     verdict = "better" if high < 0 else "worse" if low > 0 else "not distinguishable"
     sd = float(diff.std(ddof=1)) if n > 1 else math.nan
     needed = None
+    negligible = False
     if verdict == "not distinguishable" and mean != 0 and math.isfinite(sd):
-        needed = max(n + 1, int(math.ceil((_Z * sd / abs(mean)) ** 2)))
+        estimate = (_Z * sd / abs(mean)) ** 2
+        # Beyond MAX_NEEDED plants the difference is too small to matter, not a plan.
+        negligible = estimate > MAX_NEEDED
+        needed = None if negligible else max(n + 1, int(math.ceil(estimate)))
     result.update(
         ratio=math.exp(mean),
         ci=[math.exp(low), math.exp(high)],
@@ -101,8 +107,34 @@ def paired(values: Dict[str, Dict[int, Optional[float]]], a: str, b: str, seed: 
         sd_log_ratio=sd,
         verdict=verdict,
         plants_needed=needed,
+        negligible=negligible,
     )
     return result
+
+
+def reversed_pair(p: Dict[str, Any]) -> Dict[str, Any]:
+    """``b`` against ``a`` from ``a`` against ``b`` (the same plants, the same resamples)."""
+    flip = {"better": "worse", "worse": "better"}
+    r = dict(p, a=p["b"], b=p["a"], failed_a=p["failed_b"], failed_b=p["failed_a"])
+    r["win_rate"] = None if p["win_rate"] is None else 1.0 - p["win_rate"]
+    r["verdict"] = flip.get(p["verdict"], p["verdict"])
+    if p.get("ratio") is not None:
+        r["ratio"] = 1.0 / p["ratio"]
+        low, high = p["ci"]
+        r["ci"] = [1.0 / high if high > 0 else math.inf, 1.0 / low if low > 0 else math.inf]
+        r["mean_log_ratio"] = -p["mean_log_ratio"]
+    return r
+
+
+def all_pairs(values: Dict[str, Dict[int, Optional[float]]], controllers: Sequence[str], seed: int = 0) -> Dict[str, Dict[str, Any]]:
+    """``"a|b"`` -> :func:`paired` for every ordered pair (each bootstrap made once)."""
+    out: Dict[str, Dict[str, Any]] = {}
+    for i, a in enumerate(controllers):
+        for b in controllers[i + 1 :]:
+            p = paired(values, a, b, seed)
+            out[f"{a}|{b}"] = p
+            out[f"{b}|{a}"] = reversed_pair(p)
+    return out
 
 
 def geometric_mean(values: Dict[int, Optional[float]]) -> Optional[float]:
@@ -110,12 +142,17 @@ def geometric_mean(values: Dict[int, Optional[float]]) -> Optional[float]:
     return math.exp(sum(math.log(v) for v in ok) / len(ok)) if ok else None
 
 
-def ranking(values: Dict[str, Dict[int, Optional[float]]], controllers: Sequence[str], seed: int = 0) -> Dict[str, Any]:
+def ranking(
+    values: Dict[str, Dict[int, Optional[float]]], controllers: Sequence[str], seed: int = 0,
+    pairs: Optional[Dict[str, Dict[str, Any]]] = None,
+) -> Dict[str, Any]:
     """The controllers best first (by the geometric mean of the metric), each step said to be
-    "better, 95 % confidence" or "not distinguishable" from the next."""
+    "better, 95 % confidence" or "not distinguishable" from the next (``pairs``: the
+    comparisons of :func:`all_pairs`, when made already)."""
     means = {c: geometric_mean(values.get(c, {})) for c in controllers}
     order = sorted(controllers, key=lambda c: _or_inf(means[c]))
-    steps = [paired(values, a, b, seed) for a, b in zip(order, order[1:])]
+    known = pairs or {}
+    steps = [known.get(f"{a}|{b}") or paired(values, a, b, seed) for a, b in zip(order, order[1:])]
     return {"order": order, "geometric_mean": means, "steps": steps}
 
 
