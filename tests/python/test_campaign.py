@@ -194,3 +194,15 @@ def test_the_zerog_command_runs_the_campaign(tmp_path, capsys):
         cli.main(["campaign", "--help"])
     assert exit_.value.code == 0
     assert "--resume" in capsys.readouterr().out
+
+
+def test_the_command_resumes_a_campaign_with_its_own_options(inline, tmp_path, capsys):
+    out, _ = inline
+    copy = tmp_path / "again"
+    shutil.copytree(out, copy)
+    # Nothing is missing: no run and no Ray; the options left out are the campaign's own.
+    assert main(["--resume", "--out", str(copy), "--plants", "2", "--scenarios", "nominal,all", "--no-figures", "--no-progress"]) == 0
+    assert "done: 0 runs" in capsys.readouterr().out
+    assert rows_of(copy) == rows_of(out)
+    assert main(["--resume", "--out", str(copy), "--duration", "3", "--no-progress"]) == 2
+    assert "was run with duration = 2.0, not 3.0" in capsys.readouterr().err

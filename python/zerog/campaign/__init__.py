@@ -31,7 +31,8 @@ __all__ = ["CampaignError", "CampaignOptions", "CampaignResult", "main", "run_ca
 #: The options a resumed campaign takes from its folder when the command line leaves them out.
 _RESUMED = {"duration": "duration", "seed": "seed", "controllers": "controllers", "urdf": "urdf", "base": "base",
             "tip": "tip", "gains": "gains", "rated_payload": "rated_payload",
-            "excitation_iterations": "excitation_iterations", "excitation_fundamental": "excitation_fundamental"}
+            "excitation_iterations": "excitation_iterations", "excitation_fundamental": "excitation_fundamental",
+            "bandwidths": "bandwidths"}
 _DEFAULTS = CampaignOptions()
 
 
@@ -69,6 +70,7 @@ def _options(args: argparse.Namespace) -> CampaignOptions:
         "gains": args.gains, "rated_payload": args.rated_payload, "excitation_iterations": args.excitation_iterations,
         "excitation_fundamental": args.excitation_fundamental,
         "controllers": None if args.controllers is None else [controller_name(c) for c in args.controllers.split(",") if c.strip()],
+        "bandwidths": None,  # not an option: the tuning's grid, a resumed campaign keeps its own
     }
     if args.resume and is_campaign(Path(args.out)):
         state = read_state(Path(args.out))
@@ -77,6 +79,8 @@ def _options(args: argparse.Namespace) -> CampaignOptions:
                 if given[key] is None:
                     given[key] = state["options"][stored]
     values = {k: v for k, v in given.items() if v is not None}
+    if "bandwidths" in values:
+        values["bandwidths"] = tuple(values["bandwidths"])
     return CampaignOptions(
         plants=args.plants,
         scenarios=scenario_names(args.scenarios),

@@ -56,9 +56,9 @@ def _specs(o: CampaignOptions) -> List[RunSpec]:
     ]
 
 
-def _runner(pool: Any, table: Optional[ResultsTable] = None) -> Callable[[Basis, List[RunSpec]], Dict[Tuple[Any, ...], Any]]:
+def _runner(get_pool: Callable[[], Any]) -> Callable[[Basis, List[RunSpec]], Dict[Tuple[Any, ...], Any]]:
     def run(basis: Basis, specs: List[RunSpec]) -> Dict[Tuple[Any, ...], Any]:
-        return {spec.key: result.row for spec, result in pool.map(basis, specs)}
+        return {spec.key: result.row for spec, result in get_pool().map(basis, specs)} if specs else {}
 
     return run
 
@@ -80,9 +80,18 @@ def run_campaign(
     if state is not None:
         _check_resume(o, state)
     own_pool = pool is None
-    if pool is None:
-        pool = OnRay(o.workers, o.address) if o.use_ray else Inline()
-    progress(f"campaign: {folder}, runs on {pool.description}")
+    given = pool
+
+    def get_pool() -> Any:
+        # Started when the first run is due: a resumed campaign with nothing missing starts no Ray.
+        nonlocal pool
+        if pool is None:
+            pool = OnRay(o.workers, o.address) if o.use_ray else Inline()
+            progress(f"campaign: {folder}, runs on {pool.description}")
+        return pool
+
+    if given is not None:
+        progress(f"campaign: {folder}, runs on {given.description}")
     try:
         if state is None:
             try:
@@ -91,7 +100,7 @@ def run_campaign(
                 if not o.resume and not (folder / RESULTS).exists():
                     _remove_new(folder)
                 raise
-            basis, tuning, identification = make_basis(o, prepared, bench, _runner(pool), progress)
+            basis, tuning, identification = make_basis(o, prepared, bench, _runner(get_pool), progress)
             state = {
                 "options": _options_state(o),
                 "basis": basis_to_state(basis),
@@ -114,10 +123,11 @@ def run_campaign(
         (folder / RECORDS).mkdir(exist_ok=True)
         ran = 0
         simulated = 0.0
+        workers = get_pool().workers if todo else 0
         bar = _bar(len(todo), o.progress_bar)
         runs_started = time.perf_counter()
         try:
-            for spec, result in pool.map(basis, todo):
+            for spec, result in (get_pool().map(basis, todo) if todo else ()):
                 table.append(result.row)
                 _keep_record(folder, spec, result)
                 ran += 1
@@ -131,21 +141,22 @@ def run_campaign(
             "seconds": run_seconds,
             "runs_per_minute": 60 * ran / run_seconds if run_seconds > 0 and ran else None,
             "simulated_seconds_per_wall_second": simulated / run_seconds if run_seconds > 0 and ran else None,
-            "workers": pool.workers,
+            "workers": workers,
         }
         if ran:
             progress(
-                f"runs: {ran} in {run_seconds:.0f} s on {pool.workers} workers: {throughput['runs_per_minute']:.1f} runs/min, "
+                f"runs: {ran} in {run_seconds:.0f} s on {workers} workers: {throughput['runs_per_minute']:.1f} runs/min, "
                 f"{throughput['simulated_seconds_per_wall_second']:.1f} simulated s per wall s"
             )
     finally:
-        if own_pool:
+        if own_pool and pool is not None:
             pool.close()
     rows = list(_latest(table.read(warnings.append)).values())
     warnings += list(state["tuning"]["warnings"])
     result = CampaignResult(
         folder=folder, basis=basis, rows=rows, state=state, ran=ran, seconds=time.perf_counter() - started,
-        executor=pool.description, warnings=warnings, throughput=throughput,
+        executor=pool.description if pool is not None else "nothing (no run was missing)", warnings=warnings,
+        throughput=throughput,
     )
     write_report(result, o)
     return result

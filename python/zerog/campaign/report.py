@@ -275,6 +275,9 @@ def markdown(result: Any, options: Any, analysis: Dict[str, Any], figures: List[
                 ("yes" if x["admissible"] else "no"),
             ])
     lines += _table(["controller", "ω [rad/s]", "noise (worst joint)", "phase margin (worst joint)", "nominal max |e|", "saturated", "admissible"], cand_rows)
+    fixed = [TITLES[c] for c, w in tuning["chosen"].items() if w is None]
+    if fixed:
+        lines += [f"Gains from the gains file ({result.state['options']['gains']}), not tuned: {', '.join(fixed)}.", ""]
     dof = len(result.basis.nominal.damping)
     gain_rows = []
     for c in controllers:
