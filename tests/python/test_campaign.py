@@ -6,10 +6,8 @@ one line before any long work."""
 
 import csv
 import json
-import math
 import shutil
 
-import numpy as np
 import pytest
 
 from zerog.campaign import CampaignOptions, main, run_campaign

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 from ..bench import _one_line, _OneLineParser
-from ..bench.gains import CONTROLLERS, controller_name
+from ..bench.gains import controller_name
 from .campaign import CampaignResult, run_campaign
 from .folder import is_campaign, read_state
 from .options import CampaignError, CampaignOptions

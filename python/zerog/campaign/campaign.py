@@ -16,7 +16,7 @@ from .basis import basis_from_state, basis_to_state, identify_arm, make_basis
 from .executor import LOST, Inline, OnRay
 from .folder import open_folder, read_state, write_state
 from .options import CampaignError, CampaignOptions, check
-from .results import ResultsTable, normalised, row_key
+from .results import ResultsTable, row_key
 from .runs import MODES, Basis, RunResult, RunSpec, row_columns
 from .tuning import Tuning
 
@@ -240,4 +240,4 @@ def _tuning_state(t: Tuning) -> Dict[str, Any]:
     }
 
 
-__all__ = ["CampaignError", "CampaignOptions", "CampaignResult", "run_campaign", "normalised"]
+__all__ = ["CampaignError", "CampaignOptions", "CampaignResult", "run_campaign"]

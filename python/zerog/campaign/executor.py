@@ -10,7 +10,7 @@ a failed row, never as the end of the campaign.
 from __future__ import annotations
 
 import logging
-from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterator, Optional, Sequence, Tuple
 
 from .runs import Basis, RunResult, RunSpec, plant_draw, run_one
 
@@ -91,6 +91,3 @@ def lost_run(basis: Basis, spec: RunSpec, error: BaseException) -> RunResult:
     }
     return RunResult(row=row)
 
-
-def executor(workers: Optional[int], address: Optional[str], use_ray: bool = True) -> Any:
-    return OnRay(workers, address) if use_ray else Inline()

@@ -154,7 +154,7 @@ def _table(header: List[str], rows: List[List[str]]) -> List[str]:
 
 def _pair_text(p: Dict[str, Any]) -> str:
     if p["ratio"] is None:
-        return f"no paired runs"
+        return "no paired runs"
     ci = p["ci"]
     interval = f"[{_g(ci[0])}, {_g(ci[1])}]" if math.isfinite(ci[1]) and ci[0] > 0 else "[too few plants for an interval]"
     text = f"x{p['ratio']:.3g} {interval}, wins {_g(p['win_rate'])}, n={p['plants']}: {p['verdict']}"

@@ -12,13 +12,14 @@ import os
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Sequence, Tuple
 
-#: Columns that hold text; the counts are integers; every other column is a float.
+#: Columns that hold text; the counts and seeds (and ``saturated_j*``) are integers; every
+#: other column is a float.
 TEXT = {"scenario", "controller", "mode", "status", "error"}
-INTEGER_PREFIXES = ("plant", "plant_seed", "delay_steps", "encoder_counts", "saturated", "faulted", "simulation_warnings")
+INTEGER = ("plant", "plant_seed", "delay_steps", "encoder_counts", "saturated", "faulted", "simulation_warnings")
 
 
 def _is_integer(column: str) -> bool:
-    return column in INTEGER_PREFIXES or column.startswith("saturated_j")
+    return column in INTEGER or column.startswith("saturated_j")
 
 
 def _text(value: Any) -> str:
@@ -90,7 +91,3 @@ class ResultsTable:
             f.flush()
             os.fsync(f.fileno())
 
-
-def normalised(row: Dict[str, Any]) -> Dict[str, Any]:
-    """``row`` as it reads back from the table (the types of :meth:`ResultsTable.read`)."""
-    return {k: _value(k, _text(v)) for k, v in row.items()}

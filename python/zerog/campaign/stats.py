@@ -16,7 +16,7 @@ per plant: how often the two rankings are the same, and Kendall's τ between the
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy import stats as sp  # type: ignore[import-untyped]
