@@ -185,7 +185,7 @@ def _bar(total: int, show: bool) -> Any:
     if not show or total == 0:
         return _NoBar()
     try:
-        from tqdm import tqdm  # type: ignore[import-untyped]
+        from tqdm import tqdm  # type: ignore[import-untyped,import-not-found,unused-ignore]
     except ImportError:
         return _NoBar()
     return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True, smoothing=0.1)

@@ -38,7 +38,7 @@ class OnRay:
     """Runs as Ray tasks, one CPU each."""
 
     def __init__(self, workers: Optional[int] = None, address: Optional[str] = None) -> None:
-        import ray
+        import ray  # type: ignore[import-not-found,unused-ignore]
 
         self._ray = ray
         self._started = False
@@ -48,7 +48,7 @@ class OnRay:
             else:
                 ray.init(num_cpus=workers, include_dashboard=False, logging_level=logging.WARNING)
             self._started = True
-        self.workers = int(ray.cluster_resources().get("CPU", 1))  # type: ignore[no-untyped-call]
+        self.workers = int(ray.cluster_resources().get("CPU", 1))  # type: ignore[no-untyped-call,unused-ignore]
         where = f"the Ray cluster at {address}" if address else "a local Ray instance"
         self.description = f"{where}, {self.workers} workers"
         self._task = ray.remote(num_cpus=1, max_retries=RETRIES)(run_one)
