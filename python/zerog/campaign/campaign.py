@@ -1,0 +1,243 @@
+"""A campaign, end to end: check the options, make or reopen the folder, identify the arm
+and tune the gains once (or read them back on ``--resume``), run every missing
+(scenario, plant, controller, mode), writing each row as it finishes, then the report."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+from ..records import write_record
+from .basis import basis_from_state, basis_to_state, identify_arm, make_basis
+from .executor import LOST, Inline, OnRay
+from .folder import open_folder, read_state, write_state
+from .options import CampaignError, CampaignOptions, check
+from .results import ResultsTable, row_key
+from .runs import MODES, Basis, RunResult, RunSpec, row_columns
+from .tuning import Tuning
+
+RESULTS = "results.csv"
+RECORDS = "records"
+#: The plant of each scenario whose runs are recorded (MCAP) for the report's figures.
+RECORDED_PLANT = 0
+#: Options that decide the campaign's basis: a resumed campaign keeps its own.
+_BASIS_OPTIONS = ("duration", "seed", "controllers", "urdf", "base", "tip", "gains", "rated_payload",
+                  "excitation_iterations", "excitation_fundamental", "bandwidths")
+
+
+@dataclass
+class CampaignResult:
+    folder: Path
+    basis: Basis
+    rows: List[Dict[str, Any]]
+    state: Dict[str, Any]
+    ran: int
+    seconds: float
+    executor: str
+    warnings: List[str] = field(default_factory=list)
+    #: The run phase of this invocation: runs, seconds, runs per minute, simulated seconds
+    #: per wall-clock second, workers.
+    throughput: Dict[str, Any] = field(default_factory=dict)
+    summary: Dict[str, Any] = field(default_factory=dict)
+    report_path: Optional[Path] = None
+
+
+def _specs(o: CampaignOptions) -> List[RunSpec]:
+    return [
+        RunSpec(s, i, c, m, record=i == RECORDED_PLANT)
+        for s in o.scenarios
+        for i in range(o.plants)
+        for c in o.controllers
+        for m in MODES
+    ]
+
+
+def _runner(get_pool: Callable[[], Any]) -> Callable[[Basis, List[RunSpec]], Dict[Tuple[Any, ...], Any]]:
+    def run(basis: Basis, specs: List[RunSpec]) -> Dict[Tuple[Any, ...], Any]:
+        return {spec.key: result.row for spec, result in get_pool().map(basis, specs)} if specs else {}
+
+    return run
+
+
+def run_campaign(
+    options: CampaignOptions, progress: Callable[[str], None] = print, pool: Any = None
+) -> CampaignResult:
+    """The whole campaign; ``pool`` (an :class:`OnRay` or :class:`Inline`) defaults to the
+    options' choice."""
+    from .report import write_report
+
+    o = check(options)
+    if pool is None and o.use_ray and importlib.util.find_spec("ray") is None:
+        raise CampaignError("Ray is not installed: pip install 'zerog[campaign]' (or ray), or run in this process")
+    started = time.perf_counter()
+    folder = open_folder(o.out, o.resume)
+    warnings: List[str] = []
+    state = read_state(folder) if o.resume else None
+    if state is not None:
+        _check_resume(o, state)
+    own_pool = pool is None
+    given = pool
+
+    def get_pool() -> Any:
+        # Started when the first run is due: a resumed campaign with nothing missing starts no Ray.
+        nonlocal pool
+        if pool is None:
+            pool = OnRay(o.workers, o.address) if o.use_ray else Inline()
+            progress(f"campaign: {folder}, runs on {pool.description}")
+        return pool
+
+    if given is not None:
+        progress(f"campaign: {folder}, runs on {given.description}")
+    try:
+        if state is None:
+            try:
+                prepared, bench = identify_arm(o, folder, progress)
+            except BaseException:
+                if not o.resume and not (folder / RESULTS).exists():
+                    _remove_new(folder)
+                raise
+            basis, tuning, identification = make_basis(o, prepared, bench, _runner(get_pool), progress)
+            state = {
+                "options": _options_state(o),
+                "basis": basis_to_state(basis),
+                "tuning": _tuning_state(tuning),
+                "identification": identification,
+            }
+            write_state(folder, state)
+        basis = basis_from_state(state["basis"])
+        dof = len(basis.nominal.damping)
+        table = ResultsTable(folder / RESULTS, row_columns(dof))
+        try:
+            done = {k for k, r in _latest(table.read(warnings.append)).items() if not str(r["error"]).startswith(LOST)}
+        except ValueError as e:
+            raise CampaignError(str(e)) from None
+        todo = [s for s in _specs(o) if s.key not in done]
+        progress(
+            f"runs: {len(todo)} to run ({len(done)} already in {RESULTS}), {o.duration:g} s each, "
+            f"{len(o.scenarios)} scenarios x {o.plants} plants x {len(o.controllers)} controllers x {len(MODES)} modes"
+        )
+        (folder / RECORDS).mkdir(exist_ok=True)
+        ran = 0
+        simulated = 0.0
+        workers = get_pool().workers if todo else 0
+        bar = _bar(len(todo), o.progress_bar)
+        runs_started = time.perf_counter()
+        try:
+            for spec, result in (get_pool().map(basis, todo) if todo else ()):
+                table.append(result.row)
+                _keep_record(folder, spec, result)
+                ran += 1
+                simulated += float(result.row.get("simulated_seconds") or 0.0)
+                bar.update(1)
+        finally:
+            bar.close()
+        run_seconds = time.perf_counter() - runs_started
+        throughput = {
+            "runs": ran,
+            "seconds": run_seconds,
+            "runs_per_minute": 60 * ran / run_seconds if run_seconds > 0 and ran else None,
+            "simulated_seconds_per_wall_second": simulated / run_seconds if run_seconds > 0 and ran else None,
+            "workers": workers,
+        }
+        if ran:
+            progress(
+                f"runs: {ran} in {run_seconds:.0f} s on {workers} workers: {throughput['runs_per_minute']:.1f} runs/min, "
+                f"{throughput['simulated_seconds_per_wall_second']:.1f} simulated s per wall s"
+            )
+    finally:
+        if own_pool and pool is not None:
+            pool.close()
+    rows = list(_latest(table.read(warnings.append)).values())
+    warnings += list(state["tuning"]["warnings"])
+    result = CampaignResult(
+        folder=folder, basis=basis, rows=rows, state=state, ran=ran, seconds=time.perf_counter() - started,
+        executor=pool.description if pool is not None else "nothing (no run was missing)", warnings=warnings,
+        throughput=throughput,
+    )
+    write_report(result, o)
+    return result
+
+
+def _latest(rows: List[Dict[str, Any]]) -> Dict[Tuple[str, int, str, str], Dict[str, Any]]:
+    """The last row of each run: a run lost with its worker and run again on ``--resume`` has
+    two rows, the later one counts."""
+    return {row_key(r): r for r in rows}
+
+
+def _keep_record(folder: Path, spec: RunSpec, result: RunResult) -> None:
+    if result.record is not None:
+        write_record(folder / RECORDS / f"{spec.scenario}_{spec.controller}_{spec.mode}.mcap", result.record)
+
+
+class _NoBar:
+    def update(self, n: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _bar(total: int, show: bool) -> Any:
+    if not show or total == 0:
+        return _NoBar()
+    try:
+        from tqdm import tqdm  # type: ignore[import-untyped,import-not-found,unused-ignore]
+    except ImportError:
+        return _NoBar()
+    return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True, smoothing=0.1)
+
+
+def _remove_new(folder: Path) -> None:
+    """Removes a campaign folder this call made that holds nothing but its marker (the
+    identification failed before anything was kept)."""
+    from .folder import MARKER
+
+    try:
+        names = {p.name for p in folder.iterdir()}
+        if names <= {MARKER, "identification"}:
+            for p in folder.iterdir():
+                if p.is_dir() and not p.is_symlink():
+                    for f in p.iterdir():
+                        if f.is_file() and not f.is_symlink() and f.suffix == ".mcap":
+                            f.unlink()
+                    p.rmdir()
+                elif p.name == MARKER:
+                    p.unlink()
+            folder.rmdir()
+    except OSError:
+        pass
+
+
+def _options_state(o: CampaignOptions) -> Dict[str, Any]:
+    d = asdict(o)
+    out = {k: (None if d[k] is None else (str(d[k]) if isinstance(d[k], Path) else d[k])) for k in _BASIS_OPTIONS}
+    out["controllers"] = list(o.controllers)
+    out["bandwidths"] = list(o.bandwidths)
+    return out
+
+
+def _check_resume(o: CampaignOptions, state: Dict[str, Any]) -> None:
+    stored = state["options"]
+    now = _options_state(o)
+    different = [k for k in _BASIS_OPTIONS if stored.get(k) != now.get(k)]
+    if different:
+        k = different[0]
+        raise CampaignError(
+            f"--resume: the campaign in this folder was run with {k} = {stored.get(k)!r}, not {now.get(k)!r}; "
+            "give the same options (only --plants, --scenarios, --workers and --address may change)"
+        )
+
+
+def _tuning_state(t: Tuning) -> Dict[str, Any]:
+    return {
+        "chosen": t.chosen,
+        "candidates": {c: [x.to_dict() for x in cands] for c, cands in t.candidates.items()},
+        "warnings": t.warnings,
+    }
+
+
+__all__ = ["CampaignError", "CampaignOptions", "CampaignResult", "run_campaign"]
