@@ -1,9 +1,26 @@
 //! What can be wrong with a URDF, as typed errors (the model cannot be built) and warnings (it
-//! can, but something in the file is suspect). Each names the element and what was expected.
+//! can, but something in the file is suspect). Each names the element (a link or joint name,
+//! cut to `ELEMENT_NAME_CHARS` in messages), the line of the file where it is, and what was
+//! expected. Warnings reach the caller in [`RobotDescription::warnings`](crate::RobotDescription)
+//! (and Python's `Model.warnings`).
 
 extern crate std;
-use std::string::String;
+use std::format;
+use std::string::{String, ToString};
 use std::vec::Vec;
+
+use crate::urdf_scan::{ELEMENT_NAME_CHARS, snippet};
+
+/// `kind "name"` for a message, the name quoted and cut if absurdly long. Messages end with
+/// the line, ` (line N)`, so that they start with what is wrong.
+struct Named<'a>(&'static str, &'a str);
+
+impl core::fmt::Display for Named<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let Named(kind, name) = *self;
+        write!(f, "{kind} \"{}\"", snippet(name, ELEMENT_NAME_CHARS))
+    }
+}
 
 /// A URDF that zerog cannot turn into a serial-arm model.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,6 +91,8 @@ pub enum LoadError {
         joint: String,
         /// `"floating"`, `"planar"` or `"spherical"`.
         kind: &'static str,
+        /// The line of the `<joint>` in the file.
+        line: usize,
     },
     /// A mimic joint on the chain (its coordinate would not be independent).
     MimicJoint {
@@ -81,6 +100,8 @@ pub enum LoadError {
         joint: String,
         /// The joint it mimics.
         mimics: String,
+        /// The line of the `<mimic>` element.
+        line: usize,
     },
     /// A link with a negative mass.
     NegativeMass {
@@ -88,6 +109,8 @@ pub enum LoadError {
         link: String,
         /// Its mass [kg].
         mass: f64,
+        /// The line of the `<mass>` element.
+        line: usize,
     },
     /// A mass, inertia, length or coefficient beyond the physical bound zerog accepts (see
     /// the `MAX_*` constants of the URDF loader).
@@ -100,6 +123,8 @@ pub enum LoadError {
         bound: f64,
         /// The unit of value and bound.
         unit: &'static str,
+        /// The line of the element.
+        line: usize,
     },
     /// A negative `<limit effort>` or `<limit velocity>` (a magnitude: a sign there is a
     /// mistake, and which value was meant cannot be known).
@@ -110,6 +135,8 @@ pub enum LoadError {
         limit: &'static str,
         /// The value in the file.
         value: f64,
+        /// The line of the `<limit>` element.
+        line: usize,
     },
     /// A joint's `<limit lower>` is above its `upper`.
     InvertedLimits {
@@ -119,21 +146,23 @@ pub enum LoadError {
         lower: f64,
         /// `upper` in the file.
         upper: f64,
+        /// The line of the `<limit>` element.
+        line: usize,
     },
     /// A value that must be finite is NaN or infinite.
     NonFinite {
         /// The element, e.g. `link "link_2" <inertia ixx>`.
         element: String,
+        /// The line of the element, when the value came from the file (not for a value
+        /// computed from several, such as a merged body).
+        line: Option<usize>,
     },
     /// A joint axis of zero length.
     ZeroAxis {
         /// The joint's name.
         joint: String,
-    },
-    /// A negative friction or damping coefficient in `<dynamics>`.
-    NegativeFriction {
-        /// The joint's name.
-        joint: String,
+        /// The line of the `<axis>` element.
+        line: usize,
     },
     /// No movable joint between base and tip.
     NoMovableJoints {
@@ -233,52 +262,68 @@ impl core::fmt::Display for LoadError {
                 f,
                 "the chain branches at link {branch_link:?} into moving chains ending at {candidates:?}: choose a tip link"
             ),
-            LoadError::UnsupportedJoint { joint, kind } => write!(
+            LoadError::UnsupportedJoint { joint, kind, line } => write!(
                 f,
-                "joint {joint:?} is {kind}: a fixed-base serial arm has only revolute, continuous, prismatic and fixed joints"
+                "{} is {kind}: a fixed-base serial arm has only revolute, continuous, prismatic and fixed joints (line {line})",
+                Named("joint", joint)
             ),
-            LoadError::MimicJoint { joint, mimics } => write!(
+            LoadError::MimicJoint {
+                joint,
+                mimics,
+                line,
+            } => write!(
                 f,
-                "joint {joint:?} mimics {mimics:?}: mimic joints on the chain are not supported (expected independent joints)"
+                "{} mimics \"{}\": mimic joints on the chain are not supported (expected independent joints) (line {line})",
+                Named("joint", joint),
+                snippet(mimics, ELEMENT_NAME_CHARS)
             ),
-            LoadError::NegativeMass { link, mass } => {
-                write!(f, "link {link:?} has mass {mass} kg: expected a mass >= 0")
-            }
+            LoadError::NegativeMass { link, mass, line } => write!(
+                f,
+                "{} has mass {mass} kg: expected a mass >= 0 (line {line})",
+                Named("link", link)
+            ),
             LoadError::OutOfRange {
                 element,
                 value,
                 bound,
                 unit,
+                line,
             } => write!(
                 f,
-                "{element} is {value:e} {unit}: expected a magnitude of at most {bound:e} {unit}"
+                "{element} is {value:e} {unit}: expected a magnitude of at most {bound:e} {unit} (line {line})"
             ),
             LoadError::NegativeLimit {
                 joint,
                 limit,
                 value,
+                line,
             } => write!(
                 f,
-                "joint {joint:?} has <limit {limit}=\"{value}\">: expected a magnitude >= 0 (0 means unknown)"
+                "{} has <limit {limit}=\"{value}\">: expected a magnitude >= 0 (0 means unknown; line {line})",
+                Named("joint", joint)
             ),
             LoadError::InvertedLimits {
                 joint,
                 lower,
                 upper,
+                line,
             } => write!(
                 f,
-                "joint {joint:?} has <limit lower=\"{lower}\"> above upper=\"{upper}\": expected lower <= upper"
+                "{} has <limit lower=\"{lower}\"> above upper=\"{upper}\": expected lower <= upper (line {line})",
+                Named("joint", joint)
             ),
-            LoadError::NonFinite { element } => write!(f, "{element} is not a finite number"),
-            LoadError::ZeroAxis { joint } => {
-                write!(
-                    f,
-                    "joint {joint:?} has a zero-length axis: expected a non-zero vector"
-                )
-            }
-            LoadError::NegativeFriction { joint } => write!(
+            LoadError::NonFinite {
+                element,
+                line: Some(line),
+            } => write!(f, "{element} is not a finite number (line {line})"),
+            LoadError::NonFinite {
+                element,
+                line: None,
+            } => write!(f, "{element} is not a finite number"),
+            LoadError::ZeroAxis { joint, line } => write!(
                 f,
-                "joint {joint:?} has a negative <dynamics> friction or damping: expected values >= 0"
+                "{} has a zero-length axis: expected a non-zero vector (line {line})",
+                Named("joint", joint)
             ),
             LoadError::NoMovableJoints { base, tip } => {
                 write!(f, "no movable joint between base {base:?} and tip {tip:?}")
@@ -333,6 +378,35 @@ pub enum LoadWarning {
         /// Its length in the file.
         length: f64,
     },
+    /// An element that a `<link>`, `<joint>` or `<inertial>` has once appears several times
+    /// (two `<origin>` in a joint, say). The first is used, as ROS's urdfdom (and so
+    /// Pinocchio) reads it; the others are ignored.
+    DuplicateElement {
+        /// `"link"` or `"joint"`.
+        owner: &'static str,
+        /// The link's or joint's name.
+        name: String,
+        /// The line of the link or joint.
+        line: usize,
+        /// The repeated element: `"origin"`, `"limit"`, ..., `"inertial/mass"` inside a link's
+        /// `<inertial>`.
+        element: &'static str,
+        /// The line of every occurrence, the one used first.
+        lines: Vec<usize>,
+    },
+    /// A negative `<dynamics friction>` or `<dynamics damping>` (identification toolboxes
+    /// write such estimates): a model's friction must be >= 0, so that coefficient is not used
+    /// (it is 0 in the model) and the rest of the joint is read as usual.
+    NegativeDynamics {
+        /// The joint's name.
+        joint: String,
+        /// `"friction"` or `"damping"`.
+        attribute: &'static str,
+        /// The value in the file.
+        value: f64,
+        /// The line of the `<dynamics>` element.
+        line: usize,
+    },
 }
 
 impl core::fmt::Display for LoadWarning {
@@ -369,6 +443,45 @@ impl core::fmt::Display for LoadWarning {
             }
             LoadWarning::AxisNormalised { joint, length } => {
                 write!(f, "joint {joint:?}: axis of length {length} normalised")
+            }
+            LoadWarning::DuplicateElement {
+                owner,
+                name,
+                line,
+                element,
+                lines,
+            } => {
+                let (inside, tag) = match element.split_once('/') {
+                    Some((outer, tag)) => (format!(" in its <{outer}>"), tag),
+                    None => (String::new(), *element),
+                };
+                write!(
+                    f,
+                    "{} (line {line}) has {} <{tag}> elements{inside} (lines {}): the first is used, as ROS's urdfdom reads it",
+                    Named(owner, name),
+                    lines.len(),
+                    lines
+                        .iter()
+                        .map(|l| l.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+            LoadWarning::NegativeDynamics {
+                joint,
+                attribute,
+                value,
+                line,
+            } => {
+                let coefficient = match *attribute {
+                    "friction" => "Coulomb",
+                    _ => "viscous",
+                };
+                write!(
+                    f,
+                    "{} has <dynamics {attribute}=\"{value}\">, negative: not used, the model's {coefficient} friction of this joint is 0 as it must be >= 0 (line {line})",
+                    Named("joint", joint)
+                )
             }
         }
     }

@@ -15,7 +15,7 @@ use crate::inertia::BodyInertia;
 use crate::load_error::{DocumentLimit, LoadError, LoadWarning};
 use crate::model::{Drive, Joint, JointKind, JointLimits, Model};
 use crate::spatial::rpy_to_rotation;
-use crate::urdf_scan::{self, MESSAGE_CHARS, snippet};
+use crate::urdf_scan::{self, ELEMENT_NAME_CHARS, ElementLines, SourceLines, snippet};
 
 /// Which chain of the URDF tree to take. `None` picks the default: the root link as base, and
 /// as tip the end of the only moving chain below the base.
@@ -116,13 +116,21 @@ impl RobotDescription {
     }
 
     /// Reads URDF text. Its size, XML nesting depth and numbers of links and joints are
-    /// checked against the `MAX_URDF_*` limits before it is parsed.
+    /// checked against the `MAX_URDF_*` limits before it is parsed. Only the elements the
+    /// model needs are parsed (inertials and joints; visuals, collisions and extensions are
+    /// skipped), and an element the model needs that appears twice is read as ROS's urdfdom
+    /// reads it, the first one, with a warning. Errors and warnings name the link or joint
+    /// and the line.
     pub fn from_urdf_str(text: &str, selection: &ChainSelection<'_>) -> Result<Self, LoadError> {
-        urdf_scan::scan(text)?;
-        let robot = urdf_rs::read_from_string(text).map_err(|e| LoadError::NotUrdf {
-            message: snippet(&e.to_string(), MESSAGE_CHARS),
+        let scanned = urdf_scan::scan(text)?;
+        let robot = urdf_rs::read_from_string(&scanned.text).map_err(|e| LoadError::NotUrdf {
+            message: urdf_scan::locate_parse_error(&scanned, &e.to_string()),
         })?;
-        Tree::new(&robot)?.chain(&robot, selection)
+        let mut description = Tree::new(&robot, &scanned.lines)?.chain(&robot, selection)?;
+        let mut warnings = scanned.warnings;
+        warnings.append(&mut description.warnings);
+        description.warnings = warnings;
+        Ok(description)
     }
 
     /// The number of movable joints.
@@ -143,6 +151,7 @@ impl RobotDescription {
         let model =
             Model::new(joints, Vector3::from(self.gravity)).map_err(|e| LoadError::NonFinite {
                 element: e.to_string(),
+                line: None,
             })?;
         Ok(model.cast())
     }
@@ -164,6 +173,8 @@ impl<T: Real, const N: usize> Model<T, N> {
 /// The URDF's links and joints as a tree, by index.
 struct Tree<'r> {
     robot: &'r urdf_rs::Robot,
+    /// Where each link and joint is in the file.
+    lines: &'r SourceLines,
     link_index: HashMap<&'r str, usize>,
     /// The joint whose child each link is.
     parent_joint: Vec<Option<usize>>,
@@ -215,11 +226,23 @@ impl Pose {
     }
 }
 
-fn finite3(v: &[f64; 3], element: impl Fn() -> String) -> Result<Vector3<f64>, LoadError> {
+/// `link "name"` or `joint "name"` for an element string, the name cut if absurdly long.
+fn owner(kind: &str, name: &str) -> String {
+    format!("{kind} \"{}\"", snippet(name, ELEMENT_NAME_CHARS))
+}
+
+fn finite3(
+    v: &[f64; 3],
+    line: usize,
+    element: impl Fn() -> String,
+) -> Result<Vector3<f64>, LoadError> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(Vector3::new(v[0], v[1], v[2]))
     } else {
-        Err(LoadError::NonFinite { element: element() })
+        Err(LoadError::NonFinite {
+            element: element(),
+            line: Some(line),
+        })
     }
 }
 
@@ -228,10 +251,14 @@ fn bounded(
     value: f64,
     bound: f64,
     unit: &'static str,
+    line: usize,
     element: impl Fn() -> String,
 ) -> Result<f64, LoadError> {
     if !value.is_finite() {
-        return Err(LoadError::NonFinite { element: element() });
+        return Err(LoadError::NonFinite {
+            element: element(),
+            line: Some(line),
+        });
     }
     if value.abs() > bound {
         return Err(LoadError::OutOfRange {
@@ -239,6 +266,7 @@ fn bounded(
             value,
             bound,
             unit,
+            line,
         });
     }
     Ok(value)
@@ -248,20 +276,25 @@ fn bounded3(
     v: &[f64; 3],
     bound: f64,
     unit: &'static str,
+    line: usize,
     element: impl Fn() -> String,
 ) -> Result<Vector3<f64>, LoadError> {
-    let v = finite3(v, &element)?;
+    let v = finite3(v, line, &element)?;
     for x in v.iter() {
-        bounded(*x, bound, unit, &element)?;
+        bounded(*x, bound, unit, line, &element)?;
     }
     Ok(v)
 }
 
-fn pose_of(p: &urdf_rs::Pose, element: impl Fn() -> String + Copy) -> Result<Pose, LoadError> {
-    let xyz = bounded3(&p.xyz.0, MAX_URDF_OFFSET, "m", || {
+fn pose_of(
+    p: &urdf_rs::Pose,
+    line: usize,
+    element: impl Fn() -> String + Copy,
+) -> Result<Pose, LoadError> {
+    let xyz = bounded3(&p.xyz.0, MAX_URDF_OFFSET, "m", line, || {
         format!("{} <origin xyz>", element())
     })?;
-    let rpy = bounded3(&p.rpy.0, MAX_URDF_ANGLE, "rad", || {
+    let rpy = bounded3(&p.rpy.0, MAX_URDF_ANGLE, "rad", line, || {
         format!("{} <origin rpy>", element())
     })?;
     Ok(Pose {
@@ -271,12 +304,19 @@ fn pose_of(p: &urdf_rs::Pose, element: impl Fn() -> String + Copy) -> Result<Pos
 }
 
 impl<'r> Tree<'r> {
-    fn new(robot: &'r urdf_rs::Robot) -> Result<Self, LoadError> {
+    fn new(robot: &'r urdf_rs::Robot, lines: &'r SourceLines) -> Result<Self, LoadError> {
+        let link_line = |i: usize| lines.links.get(i).map_or(0, |l| l.line);
+        let joint_lines = |i: usize| lines.joints.get(i).cloned().unwrap_or_default();
         let mut link_index = HashMap::new();
         for (i, l) in robot.links.iter().enumerate() {
-            if link_index.insert(l.name.as_str(), i).is_some() {
+            if let Some(first) = link_index.insert(l.name.as_str(), i) {
                 return Err(LoadError::NotATree {
-                    message: format!("link {:?} is defined twice", l.name),
+                    message: format!(
+                        "{} is defined twice (lines {} and {})",
+                        owner("link", &l.name),
+                        link_line(first),
+                        link_line(i)
+                    ),
                 });
             }
         }
@@ -289,25 +329,32 @@ impl<'r> Tree<'r> {
         let mut parent_joint = std::vec![None; n];
         let mut child_joints = std::vec![Vec::new(); n];
         for (ji, j) in robot.joints.iter().enumerate() {
-            let find = |name: &str, role: &str| {
+            let at = joint_lines(ji);
+            let find = |name: &str, role: &'static str| {
                 link_index
                     .get(name)
                     .copied()
                     .ok_or_else(|| LoadError::NotATree {
                         message: format!(
-                            "joint {:?} names {role} link {name:?}, which is not defined",
-                            j.name
+                            "{} names {role} link \"{}\", which is not defined (line {})",
+                            owner("joint", &j.name),
+                            snippet(name, ELEMENT_NAME_CHARS),
+                            at.of(role)
                         ),
                     })
             };
             let parent = find(&j.parent.link, "parent")?;
             let child = find(&j.child.link, "child")?;
             if let Some(other) = parent_joint[child] {
-                let other: &urdf_rs::Joint = &robot.joints[other];
+                let other_joint: &urdf_rs::Joint = &robot.joints[other];
                 return Err(LoadError::NotATree {
                     message: format!(
-                        "link {:?} is the child of both joint {:?} and joint {:?}",
-                        j.child.link, other.name, j.name
+                        "{} is the child of both {} (line {}) and {} (line {})",
+                        owner("link", &j.child.link),
+                        owner("joint", &other_joint.name),
+                        joint_lines(other).line,
+                        owner("joint", &j.name),
+                        at.line
                     ),
                 });
             }
@@ -316,9 +363,9 @@ impl<'r> Tree<'r> {
         }
         let roots: Vec<usize> = (0..n).filter(|&i| parent_joint[i].is_none()).collect();
         if roots.len() != 1 {
-            let names: Vec<&str> = roots
+            let names: Vec<String> = roots
                 .iter()
-                .map(|&i| robot.links[i].name.as_str())
+                .map(|&i| snippet(&robot.links[i].name, ELEMENT_NAME_CHARS))
                 .collect();
             return Err(LoadError::NotATree {
                 message: format!("expected exactly one root link, found {names:?}"),
@@ -340,8 +387,9 @@ impl<'r> Tree<'r> {
         if let Some(i) = seen.iter().position(|s| !s) {
             return Err(LoadError::NotATree {
                 message: format!(
-                    "link {:?} is not connected to the root (a cycle?)",
-                    robot.links[i].name
+                    "{} is not connected to the root, a cycle? (line {})",
+                    owner("link", &robot.links[i].name),
+                    link_line(i)
                 ),
             });
         }
@@ -355,6 +403,7 @@ impl<'r> Tree<'r> {
         }
         Ok(Self {
             robot,
+            lines,
             link_index,
             parent_joint,
             child_joints,
@@ -534,7 +583,8 @@ impl ChainBuilder<'_, '_> {
         while let Some(step) = stack.pop() {
             match step {
                 Step::Link { link, body, pose } => {
-                    let inertia = self.link_inertia(&robot.links[link])?;
+                    let at = self.tree.lines.links.get(link).cloned().unwrap_or_default();
+                    let inertia = self.link_inertia(&robot.links[link], &at)?;
                     if let Some(b) = body {
                         let moved = inertia.transformed(&pose.rotation, &pose.translation);
                         self.bodies[b].body = self.bodies[b].body.added(&moved);
@@ -561,21 +611,26 @@ impl ChainBuilder<'_, '_> {
         let robot = self.tree.robot;
         let j = &robot.joints[ji];
         let child = self.tree.child_of(ji);
+        let at = self.tree.lines.joints.get(ji).cloned().unwrap_or_default();
         if let Some(kind) = unsupported_kind(&j.joint_type) {
             return Err(LoadError::UnsupportedJoint {
                 joint: j.name.clone(),
                 kind,
+                line: at.line,
             });
         }
-        let origin = pose.then(&pose_of(&j.origin, || format!("joint {:?}", j.name))?);
+        let origin = pose.then(&pose_of(&j.origin, at.of("origin"), || {
+            owner("joint", &j.name)
+        })?);
         if self.on_path[ji] && is_movable(&j.joint_type) {
             if let Some(m) = &j.mimic {
                 return Err(LoadError::MimicJoint {
                     joint: j.name.clone(),
                     mimics: m.joint.clone(),
+                    line: at.of("mimic"),
                 });
             }
-            let joint = self.joint(j, &origin)?;
+            let joint = self.joint(j, &at, &origin)?;
             self.bodies.push(joint);
             self.joint_names.push(j.name.clone());
             self.link_names.push(robot.links[child].name.clone());
@@ -599,15 +654,21 @@ impl ChainBuilder<'_, '_> {
         }
     }
 
-    fn joint(&mut self, j: &urdf_rs::Joint, origin: &Pose) -> Result<Joint<f64>, LoadError> {
-        let element = |what: &str| format!("joint {:?} {what}", j.name);
-        let axis = finite3(&j.axis.xyz.0, || element("<axis xyz>"))?;
+    fn joint(
+        &mut self,
+        j: &urdf_rs::Joint,
+        at: &ElementLines,
+        origin: &Pose,
+    ) -> Result<Joint<f64>, LoadError> {
+        let element = |what: &str| format!("{} {what}", owner("joint", &j.name));
+        let axis = finite3(&j.axis.xyz.0, at.of("axis"), || element("<axis xyz>"))?;
         // Scaled by the largest component first: the norm of (1e300, 0, 0) would overflow to
         // infinity (and the axis divide to zero), that of (1e-300, 0, 0) underflow to zero.
         let largest = axis.amax();
         if largest == 0.0 {
             return Err(LoadError::ZeroAxis {
                 joint: j.name.clone(),
+                line: at.of("axis"),
             });
         }
         let scaled = axis / largest;
@@ -634,6 +695,7 @@ impl ChainBuilder<'_, '_> {
             if v.is_nan() || (name != "lower" && name != "upper" && v.is_infinite()) {
                 return Err(LoadError::NonFinite {
                     element: element(&format!("<limit {name}>")),
+                    line: Some(at.of("limit")),
                 });
             }
         }
@@ -644,6 +706,7 @@ impl ChainBuilder<'_, '_> {
                     joint: j.name.clone(),
                     limit,
                     value,
+                    line: at.of("limit"),
                 });
             }
         }
@@ -654,6 +717,7 @@ impl ChainBuilder<'_, '_> {
                 joint: j.name.clone(),
                 lower: l.lower,
                 upper: l.upper,
+                line: at.of("limit"),
             });
         }
         let mut limits = JointLimits {
@@ -680,24 +744,27 @@ impl ChainBuilder<'_, '_> {
         }
         let mut drive = Drive::default();
         if let Some(d) = &j.dynamics {
-            if !d.friction.is_finite() || !d.damping.is_finite() {
-                return Err(LoadError::NonFinite {
-                    element: element("<dynamics>"),
-                });
-            }
-            if d.friction < 0.0 || d.damping < 0.0 {
-                return Err(LoadError::NegativeFriction {
-                    joint: j.name.clone(),
-                });
-            }
-            bounded(d.friction, MAX_URDF_FRICTION, "N m", || {
-                element("<dynamics friction>")
-            })?;
-            bounded(d.damping, MAX_URDF_FRICTION, "N m s/rad", || {
-                element("<dynamics damping>")
-            })?;
-            drive.coulomb = d.friction;
-            drive.viscous = d.damping;
+            let line = at.of("dynamics");
+            // Finite and bounded as every number of the file; a negative coefficient (an
+            // identification toolbox's unconstrained estimate) is a warning, not an error:
+            // the model cannot use it, and nothing else in the file depends on it.
+            let mut coefficient = |value: f64, attribute: &'static str, unit| {
+                bounded(value, MAX_URDF_FRICTION, unit, line, || {
+                    element(&format!("<dynamics {attribute}>"))
+                })?;
+                if value < 0.0 {
+                    self.warnings.push(LoadWarning::NegativeDynamics {
+                        joint: j.name.clone(),
+                        attribute,
+                        value,
+                        line,
+                    });
+                    return Ok(0.0);
+                }
+                Ok::<f64, LoadError>(value)
+            };
+            drive.coulomb = coefficient(d.friction, "friction", "N m")?;
+            drive.viscous = coefficient(d.damping, "damping", "N m s/rad")?;
         }
         Ok(Joint {
             kind,
@@ -712,32 +779,45 @@ impl ChainBuilder<'_, '_> {
     }
 
     /// A link's inertia about its own frame origin, checked.
-    fn link_inertia(&mut self, link: &urdf_rs::Link) -> Result<BodyInertia<f64>, LoadError> {
+    fn link_inertia(
+        &mut self,
+        link: &urdf_rs::Link,
+        at: &ElementLines,
+    ) -> Result<BodyInertia<f64>, LoadError> {
         let inertial = &link.inertial;
-        let element = |what: &str| format!("link {:?} {what}", link.name);
+        let element = |what: &str| format!("{} {what}", owner("link", &link.name));
         let mass = inertial.mass.value;
+        let mass_line = at.of("inertial/mass");
         if !mass.is_finite() {
             return Err(LoadError::NonFinite {
                 element: element("<mass value>"),
+                line: Some(mass_line),
             });
         }
         if mass < 0.0 {
             return Err(LoadError::NegativeMass {
                 link: link.name.clone(),
                 mass,
+                line: mass_line,
             });
         }
-        bounded(mass, MAX_URDF_MASS, "kg", || element("<mass value>"))?;
+        bounded(mass, MAX_URDF_MASS, "kg", mass_line, || {
+            element("<mass value>")
+        })?;
         let i = &inertial.inertia;
         let entries = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
         let names = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"];
         for (value, name) in entries.iter().zip(names) {
-            bounded(*value, MAX_URDF_INERTIA, "kg m²", || {
-                element(&format!("<inertia {name}>"))
-            })?;
+            bounded(
+                *value,
+                MAX_URDF_INERTIA,
+                "kg m²",
+                at.of("inertial/inertia"),
+                || element(&format!("<inertia {name}>")),
+            )?;
         }
-        let frame = pose_of(&inertial.origin, || {
-            format!("link {:?} <inertial>", link.name)
+        let frame = pose_of(&inertial.origin, at.of("inertial/origin"), || {
+            format!("{} <inertial>", owner("link", &link.name))
         })?;
         let local = Matrix3::new(
             i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,

@@ -289,7 +289,8 @@ fn negative_effort_or_velocity_limits_are_refused_naming_the_joint() {
         LoadError::NegativeLimit {
             joint: "j1".into(),
             limit: "effort",
-            value: -5.0
+            value: -5.0,
+            line: 1
         }
     );
     assert!(
@@ -302,7 +303,8 @@ fn negative_effort_or_velocity_limits_are_refused_naming_the_joint() {
         LoadError::NegativeLimit {
             joint: "j1".into(),
             limit: "velocity",
-            value: -0.5
+            value: -0.5,
+            line: 1
         }
     );
     // -0 is zero: an unknown limit, as before.
@@ -324,7 +326,8 @@ fn inverted_position_limits_are_refused_unless_the_joint_is_continuous() {
         LoadError::InvertedLimits {
             joint: "j1".into(),
             lower: 1.0,
-            upper: -1.0
+            upper: -1.0,
+            line: 1
         }
     );
     let continuous = with(r#"type="revolute""#, r#"type="continuous""#).replacen(
@@ -397,7 +400,7 @@ fn implausible_masses_inertias_and_origins_are_refused_naming_the_element() {
     let e = load(&with(r#"<mass value="1"/>"#, r#"<mass value="1e300"/>"#)).unwrap_err();
     assert_eq!(
         e.to_string(),
-        r#"link "l0" <mass value> is 1e300 kg: expected a magnitude of at most 1e6 kg"#
+        r#"link "l0" <mass value> is 1e300 kg: expected a magnitude of at most 1e6 kg (line 1)"#
     );
     // Off the chain too: a locked branch's values are checked like the chain's.
     let branch = chain(3, |_| true).replacen(

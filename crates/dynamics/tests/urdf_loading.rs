@@ -147,7 +147,12 @@ fn branch_without_tip_is_ambiguous_and_a_tip_resolves_it() {
 fn floating_planar_and_spherical_joints_are_rejected() {
     for kind in ["floating", "planar"] {
         match load(&two_link(kind, "", 1.0, GOOD_INERTIA)) {
-            Err(LoadError::UnsupportedJoint { joint, kind: k }) => {
+            Err(LoadError::UnsupportedJoint {
+                joint,
+                kind: k,
+                line,
+            }) => {
+                assert_eq!(line, 1);
                 assert_eq!(joint, "j2");
                 assert_eq!(k, kind);
             }
@@ -169,7 +174,8 @@ fn mimic_joint_on_the_chain_is_rejected() {
         e,
         LoadError::MimicJoint {
             joint: "j2".into(),
-            mimics: "j1".into()
+            mimics: "j1".into(),
+            line: 1
         }
     );
 }
@@ -181,7 +187,8 @@ fn negative_mass_is_rejected() {
         e,
         LoadError::NegativeMass {
             link: "b".into(),
-            mass: -1.0
+            mass: -1.0,
+            line: 1
         }
     );
     assert!(e.to_string().contains("\"b\"") && e.to_string().contains(">= 0"));
@@ -217,7 +224,7 @@ fn effort_zero_means_unknown() {
 }
 
 #[test]
-fn dynamics_tags_give_friction_and_negative_friction_is_rejected() {
+fn dynamics_tags_give_friction_and_a_negative_coefficient_is_a_warning() {
     let d = load(&two_link(
         "revolute",
         r#"<dynamics damping="0.7" friction="1.5"/>"#,
@@ -227,14 +234,189 @@ fn dynamics_tags_give_friction_and_negative_friction_is_rejected() {
     .unwrap();
     assert_eq!(d.joints[1].drive.viscous, 0.7);
     assert_eq!(d.joints[1].drive.coulomb, 1.5);
-    let e = load(&two_link(
+    // An identified URDF with a negative estimate (Pinocchio reads it): the negative
+    // coefficient is not used (0 in the model, whose friction must be >= 0), the other one is,
+    // and a warning names the joint, the attribute, the value and the line.
+    let d = load(&two_link(
         "revolute",
         r#"<dynamics damping="-0.7" friction="1.5"/>"#,
         1.0,
         GOOD_INERTIA,
     ))
-    .unwrap_err();
-    assert_eq!(e, LoadError::NegativeFriction { joint: "j2".into() });
+    .unwrap();
+    assert_eq!(d.joints[1].drive.viscous, 0.0);
+    assert_eq!(d.joints[1].drive.coulomb, 1.5);
+    let warning = LoadWarning::NegativeDynamics {
+        joint: "j2".into(),
+        attribute: "damping",
+        value: -0.7,
+        line: 1,
+    };
+    assert!(d.warnings.contains(&warning), "{:?}", d.warnings);
+    assert_eq!(
+        warning.to_string(),
+        r#"joint "j2" has <dynamics damping="-0.7">, negative: not used, the model's viscous friction of this joint is 0 as it must be >= 0 (line 1)"#
+    );
+    // Still an error: a value that is no number, or beyond any physical bound.
+    assert!(matches!(
+        load(&two_link("revolute", r#"<dynamics friction="nan"/>"#, 1.0, GOOD_INERTIA)),
+        Err(LoadError::NonFinite { element, line: Some(1) }) if element == r#"joint "j2" <dynamics friction>"#
+    ));
+    assert!(matches!(
+        load(&two_link(
+            "revolute",
+            r#"<dynamics damping="-1e9"/>"#,
+            1.0,
+            GOOD_INERTIA
+        )),
+        Err(LoadError::OutOfRange { .. })
+    ));
+}
+
+/// base → a (j1) → b (j2) written one element per line, as files are.
+const MULTILINE: &str = r#"<?xml version="1.0"?>
+<robot name="lines">
+  <link name="base"/>
+  <link name="a">
+    <inertial>
+      <origin xyz="0.1 0 0"/>
+      <mass value="2"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial>
+    <visual><geometry><mesh/></geometry><material name="m"><texture/></material></visual>
+  </link>
+  <link name="b">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="a"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="2"/>
+    <safety_controller soft_lower_limit="-1"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <origin xyz="0 0 0.3"/>
+    <parent link="a"/>
+    <child link="b"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="10" velocity="2"/>
+  </joint>
+  <gazebo reference="a"><material>Gazebo/Grey</material></gazebo>
+</robot>
+"#;
+
+#[test]
+fn a_repeated_origin_is_read_as_urdfdom_reads_it_the_first_with_a_warning() {
+    // ROS's urdfdom (and so Pinocchio) takes the first <origin> of a joint: the second is
+    // ignored, with a warning naming the joint and the lines.
+    let twice = MULTILINE.replacen(
+        r#"    <origin xyz="0 0 0.3"/>"#,
+        "    <origin xyz=\"0 0 0.3\"/>\n    <origin xyz=\"5 5 5\" rpy=\"1 0 0\"/>",
+        1,
+    );
+    let d = load(&twice).unwrap();
+    assert_eq!(
+        d.joints[1].translation,
+        SVector::<f64, 3>::new(0.0, 0.0, 0.3)
+    );
+    assert_eq!(
+        d.joints[1].rotation,
+        zerog_dynamics::nalgebra::Matrix3::identity()
+    );
+    let warning = LoadWarning::DuplicateElement {
+        owner: "joint",
+        name: "j2".into(),
+        line: 25,
+        element: "origin",
+        lines: vec![26, 27],
+    };
+    assert_eq!(d.warnings, std::slice::from_ref(&warning));
+    assert_eq!(
+        warning.to_string(),
+        r#"joint "j2" (line 25) has 2 <origin> elements (lines 26, 27): the first is used, as ROS's urdfdom reads it"#
+    );
+    // The same rule inside a link's <inertial>: the first <mass> counts.
+    let masses = MULTILINE.replacen(
+        r#"      <mass value="1"/>"#,
+        "      <mass value=\"1\"/>\n      <mass value=\"7\"/>",
+        1,
+    );
+    let d = load(&masses).unwrap();
+    assert_eq!(d.joints[1].body.mass, 1.0);
+    assert!(matches!(
+        &d.warnings[..],
+        [LoadWarning::DuplicateElement { owner: "link", name, element: "inertial/mass", lines, .. }]
+            if name == "b" && lines == &[14, 15]
+    ));
+    assert!(
+        d.warnings[0]
+            .to_string()
+            .contains("2 <mass> elements in its <inertial>")
+    );
+}
+
+#[test]
+fn elements_the_model_does_not_read_are_not_parsed() {
+    // A <mesh> and a <texture> without a file name, a <safety_controller> without
+    // k_velocity, a <gazebo> extension: urdf-rs refuses the first three, and none is used by
+    // the dynamics, so the file loads (as Pinocchio loads it), with no warning.
+    let d = load(MULTILINE).unwrap();
+    assert_eq!(d.joint_names, ["j1", "j2"]);
+    assert_eq!(d.warnings, []);
+    assert_eq!(d.joints[0].body.mass, 2.0);
+}
+
+#[test]
+fn errors_name_the_element_and_its_line() {
+    let bad_axis = MULTILINE.replacen(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0 0"/>"#, 1);
+    let e = load(&bad_axis).unwrap_err();
+    assert_eq!(
+        e,
+        LoadError::ZeroAxis {
+            joint: "j2".into(),
+            line: 29
+        }
+    );
+    assert!(e.to_string().ends_with("(line 29)"), "{e}");
+    let negative_mass = MULTILINE.replacen(r#"<mass value="1"/>"#, r#"<mass value="-1"/>"#, 1);
+    assert!(matches!(
+        load(&negative_mass),
+        Err(LoadError::NegativeMass { line: 14, .. })
+    ));
+    let unknown_parent = MULTILINE.replacen(r#"<parent link="a"/>"#, r#"<parent link="q"/>"#, 1);
+    let e = load(&unknown_parent).unwrap_err().to_string();
+    assert!(
+        e.contains(r#"joint "j2" names parent link "q", which is not defined (line 27)"#),
+        "{e}"
+    );
+    // What urdf-rs itself refuses is located by the link or joint it is in.
+    let no_velocity = MULTILINE.replacen(
+        r#"effort="10" velocity="2"/>
+  </joint>
+  <gazebo"#,
+        r#"effort="10"/>
+  </joint>
+  <gazebo"#,
+        1,
+    );
+    match load(&no_velocity) {
+        Err(LoadError::NotUrdf { message }) => {
+            assert!(
+                message.starts_with(r#"joint "j2" (line 25): "#),
+                "{message}"
+            )
+        }
+        other => panic!("expected NotUrdf, got {other:?}"),
+    }
+    // An absurdly long name is cut in the message (the error keeps it whole).
+    let long = "n".repeat(10_000);
+    let e = load(&bad_axis.replace(r#"name="j2""#, &format!(r#"name="{long}""#))).unwrap_err();
+    assert!(matches!(&e, LoadError::ZeroAxis { joint, .. } if joint == &long));
+    assert!(e.to_string().len() < 300, "{e}");
 }
 
 #[test]
@@ -251,7 +433,7 @@ fn non_finite_values_are_rejected_naming_the_element() {
     let text =
         two_link("revolute", "", 1.0, GOOD_INERTIA).replacen(r#"ixx="0.1""#, r#"ixx="nan""#, 1);
     match load(&text) {
-        Err(LoadError::NonFinite { element }) => assert!(
+        Err(LoadError::NonFinite { element, .. }) => assert!(
             element.contains("base") && element.contains("ixx"),
             "{element}"
         ),
@@ -265,7 +447,10 @@ fn zero_axis_is_rejected_and_non_unit_axis_normalised() {
     let zero = text.replacen(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 0"/>"#, 1);
     assert_eq!(
         load(&zero).unwrap_err(),
-        LoadError::ZeroAxis { joint: "j1".into() }
+        LoadError::ZeroAxis {
+            joint: "j1".into(),
+            line: 1
+        }
     );
     let long = text.replacen(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 2"/>"#, 1);
     let d = load(&long).unwrap();

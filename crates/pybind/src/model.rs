@@ -273,7 +273,11 @@ impl PyModel {
         self.info.joint_types.clone()
     }
 
-    /// What was suspect in the URDF but still usable.
+    /// What was suspect in the URDF but still usable, one message each, naming the link or
+    /// joint and the line: an element read once that appears twice (the first is used, as
+    /// ROS's urdfdom reads it), a negative `<dynamics>` coefficient (not used: 0 in the
+    /// model), an unknown effort or velocity limit, a locked off-chain joint, and the like.
+    /// Loading never raises for these: read this list.
     #[getter]
     fn warnings(&self) -> Vec<String> {
         self.info.warnings.clone()
