@@ -73,7 +73,7 @@ fn bench_robot<T: Real>(c: &mut Criterion, name: &str, scalar: &str) {
         b.iter(|| black_box(gravity_torque(&model, &mut ws, black_box(&s.q[next()]))))
     });
     group.bench_function("mass_matrix", |b| {
-        b.iter(|| black_box(mass_matrix(&model, &mut ws, black_box(&s.q[next()]))))
+        b.iter(|| black_box(mass_matrix(&model, black_box(&s.q[next()]))))
     });
     group.bench_function("coriolis", |b| {
         b.iter(|| {

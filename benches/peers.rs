@@ -111,7 +111,7 @@ fn zerog_times(model: &Model<f64, 6>, states: &[PeerState]) -> BTreeMap<&'static
     out.insert(
         "mass_matrix",
         time(&mut |i| {
-            black_box(mass_matrix(model, &mut ws, &s[i][0]));
+            black_box(mass_matrix(model, &s[i][0]));
         }),
     );
     out.insert(

@@ -34,7 +34,7 @@ fn measured_calls<T: Real>(algorithm: &str, model: &Model<T, 6>, states: &[[SVec
                 black_box(gravity_torque(model, &mut ws, q));
             }
             "mass_matrix" => {
-                black_box(mass_matrix(model, &mut ws, q));
+                black_box(mass_matrix(model, q));
             }
             "coriolis" => {
                 black_box(coriolis_matrix(model, &mut ws, q, qd));

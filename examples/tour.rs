@@ -44,7 +44,7 @@ fn timings<T: Real>(model: &Model<T, 6>) -> [f64; 6] {
             black_box(gravity_torque(model, &mut ws, s(i)));
         }),
         median_ns(n, |i| {
-            black_box(mass_matrix(model, &mut ws, s(i)));
+            black_box(mass_matrix(model, s(i)));
         }),
         median_ns(n, |i| {
             black_box(coriolis_matrix(model, &mut ws, s(i), s(i + 1)));
@@ -99,7 +99,7 @@ fn main() {
         &inverse_dynamics(&model, &mut ws, &q, &qd, &qdd),
         "N m",
     );
-    let m = mass_matrix(&model, &mut ws, &q);
+    let m = mass_matrix(&model, &q);
     let eig = m.symmetric_eigenvalues();
     println!(
         "  mass matrix: diagonal {:.1?} kg m², condition number {:.0}",

@@ -1,4 +1,5 @@
-//! The finite Fourier series of equation (10), corrected (DESIGN.md errata): for joint `i`,
+//! The finite Fourier series of equation (10), corrected (docs/ARCHITECTURE.md, "Errata",
+//! items 1 and 2): for joint `i`,
 //!
 //! ```text
 //! q_i(t)  = q_i0 + Σ_l [ a_il/(w_f l) sin(w_f l t) − b_il/(w_f l) cos(w_f l t) ]

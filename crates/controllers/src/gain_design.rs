@@ -4,7 +4,7 @@
 //! controllers comparable.
 
 use zerog_dynamics::nalgebra::SVector;
-use zerog_dynamics::{Model, Real, Workspace, mass_matrix};
+use zerog_dynamics::{Model, Real, mass_matrix};
 
 use crate::error::{ConfigError, finite};
 use crate::reference::Reference;
@@ -20,10 +20,9 @@ pub fn joint_inertia_envelope<T: Real, const N: usize, R: Reference<T, N>>(
     samples: usize,
 ) -> Result<SVector<T, N>, ConfigError> {
     let times = SampleTimes::new(start, end, samples)?;
-    let mut workspace = Workspace::new();
     let mut envelope = SVector::<T, N>::zeros();
     for t in times {
-        let m = mass_matrix(model, &mut workspace, &reference.sample(t).q);
+        let m = mass_matrix(model, &reference.sample(t).q);
         for i in 0..N {
             envelope[i] = envelope[i].max(m[(i, i)]);
         }

@@ -90,6 +90,6 @@ impl<T: Real, const N: usize> ModelFeedforward<T, N> {
         q: &SVector<T, N>,
         acceleration: &SVector<T, N>,
     ) -> SVector<T, N> {
-        mass_matrix(&self.model, &mut self.workspace, q) * acceleration
+        mass_matrix(&self.model, q) * acceleration
     }
 }

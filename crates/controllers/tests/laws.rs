@@ -295,8 +295,7 @@ fn gain_designs_share_the_error_dynamics() {
     let model = Model::<f64, 6>::default_robot();
     let hold = Hold::new(V6::zeros()).unwrap();
     let envelope = joint_inertia_envelope(&model, &hold, 0.0, 1.0, 2).unwrap();
-    let mut ws = Workspace::new();
-    let m = zerog_dynamics::mass_matrix(&model, &mut ws, &V6::zeros());
+    let m = zerog_dynamics::mass_matrix(&model, &V6::zeros());
     assert_eq!(envelope, m.diagonal());
     assert!(joint_inertia_envelope(&model, &hold, 1.0, 1.0, 2).is_err());
 }

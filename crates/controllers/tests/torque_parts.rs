@@ -244,7 +244,7 @@ fn computed_torque_feedback_is_the_inertia_times_the_feedback_acceleration() {
         let m = model_in(mode);
         let error = TrackingError::new(&s, &q, &qd);
         let v = gains.kd.component_mul(&error.velocity) + gains.kp.component_mul(&error.position);
-        assert_eq!(parts.feedback, mass_matrix(&m, &mut ws, &q) * v);
+        assert_eq!(parts.feedback, mass_matrix(&m, &q) * v);
         // The rest is the model at the measured state with the desired acceleration, friction
         // on the desired velocity; it differs from `torque − feedback` by RNEA's round-off.
         let rest = rnea(&m, &mut ws, &q, &qd, &s.qdd) + friction_torque(&m, &s.qd);

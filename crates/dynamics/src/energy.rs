@@ -8,14 +8,14 @@ use crate::model::Model;
 use crate::spatial::dot;
 use crate::{Real, Workspace};
 
-/// Kinetic energy `½ q̇ᵀ M(q) q̇` (the armature's rotor energy included).
+/// Kinetic energy `½ q̇ᵀ M(q) q̇` (the armature's rotor energy included). No workspace, as
+/// [`mass_matrix`](crate::mass_matrix).
 pub fn kinetic_energy<T: Real, const N: usize>(
     model: &Model<T, N>,
-    ws: &mut Workspace<T, N>,
     q: &SVector<T, N>,
     qd: &SVector<T, N>,
 ) -> T {
-    let m = mass_matrix(model, ws, q);
+    let m = mass_matrix(model, q);
     (qd.transpose() * m * qd)[(0, 0)] * T::lit(0.5)
 }
 

@@ -17,13 +17,14 @@
 //! apply the joint's rotation as one matrix, equal to the component store's turn and fixed
 //! rotation but rounded otherwise (within 1e-13 of M's largest entry, tested).
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
 use crate::Real;
+use crate::joint_rotation::JointRotation;
 use crate::model::JointKind;
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 use crate::pair::F64x2;
-use crate::spatial::{AxisKind, JointRotation};
+use crate::spatial::AxisKind;
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 use crate::spatial::{CoordinatePlane, turn_in_plane};
 
@@ -49,17 +50,9 @@ pub trait ForceColumns<T: Real, const N: usize> {
         out: &mut [T; N],
     );
 
-    /// Moves the columns `k ≥ i` from body `i`'s frame to its parent's, whose orientation is
-    /// `e` (`fixed` and `axis` from joint `i`) and where body `i`'s origin is `r`:
-    /// `f ← E f`, `n ← E n + r × E f`.
-    fn move_to_parent(
-        &mut self,
-        i: usize,
-        e: &JointRotation<T>,
-        fixed: &Matrix3<T>,
-        axis: &Vector3<T>,
-        r: &Vector3<T>,
-    );
+    /// Moves the columns `k ≥ i` from body `i`'s frame to its parent's, in which body `i` has
+    /// orientation `e` (joint `i`'s rotation) and origin `r`: `f ← E f`, `n ← E n + r × E f`.
+    fn move_to_parent(&mut self, i: usize, e: &JointRotation<'_, T>, r: &Vector3<T>);
 }
 
 /// `n + r × f` by components, as [`crate::spatial::cross`] writes the product, on scalars or
@@ -148,16 +141,9 @@ impl<T: Real, const N: usize> ForceColumns<T, N> for ComponentColumns<T, N> {
     }
 
     #[inline(always)]
-    fn move_to_parent(
-        &mut self,
-        i: usize,
-        e: &JointRotation<T>,
-        fixed: &Matrix3<T>,
-        axis: &Vector3<T>,
-        r: &Vector3<T>,
-    ) {
-        e.apply_columns(fixed, axis, &mut self.f, i..N);
-        e.apply_columns(fixed, axis, &mut self.n, i..N);
+    fn move_to_parent(&mut self, i: usize, e: &JointRotation<'_, T>, r: &Vector3<T>) {
+        e.apply_columns(&mut self.f, i..N);
+        e.apply_columns(&mut self.n, i..N);
         for k in i..N {
             let (f, n) = self.get(k);
             let moved = moment_moved(n, [r.x, r.y, r.z], f);
@@ -264,14 +250,7 @@ impl<const N: usize> ForceColumns<f64, N> for PairedColumns<N> {
     }
 
     #[inline(always)]
-    fn move_to_parent(
-        &mut self,
-        i: usize,
-        e: &JointRotation<f64>,
-        fixed: &Matrix3<f64>,
-        axis: &Vector3<f64>,
-        r: &Vector3<f64>,
-    ) {
+    fn move_to_parent(&mut self, i: usize, e: &JointRotation<'_, f64>, r: &Vector3<f64>) {
         let rr = [F64x2::splat(r.x), F64x2::splat(r.y), F64x2::splat(r.z)];
         match e.coordinate_plane() {
             // The plane as constants, so that each pair's components stay in registers.
@@ -282,7 +261,7 @@ impl<const N: usize> ForceColumns<f64, N> for PairedColumns<N> {
             // matrix: equal to `apply_columns`'s turn then fixed rotation, rounded otherwise.
             None => {
                 core::hint::cold_path();
-                let e = e.matrix(fixed, axis);
+                let e = e.matrix();
                 let m: [[F64x2; 3]; 3] =
                     [0, 1, 2].map(|a| [0, 1, 2].map(|b| F64x2::splat(e[(a, b)])));
                 for p in i / 2..Self::PAIRS {

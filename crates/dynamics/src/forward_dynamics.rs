@@ -4,8 +4,8 @@
 
 use nalgebra::SVector;
 
-use crate::kinematics::{body_motion, joint_rotations, store_placements};
-use crate::mass_matrix::mass_matrix_from_rotations;
+use crate::kinematics::{body_motion, joint_angles, store_placements};
+use crate::mass_matrix::mass_matrix_from_angles;
 use crate::model::Model;
 use crate::rnea::{body_wrenches, joint_torques_from_forces};
 use crate::{Real, Workspace};
@@ -53,11 +53,11 @@ pub fn forward_dynamics<T: Real, const N: usize>(
     qd: &SVector<T, N>,
     tau: &SVector<T, N>,
 ) -> Result<SVector<T, N>, DynamicsError> {
-    // The mass matrix first, while the joint rotations are still a value in registers (see
-    // `joint_rotations`); then the same rotations go into the workspace for the bias pass.
-    let rotations = joint_rotations(model, q);
-    let m = mass_matrix_from_rotations(model, &rotations, q);
-    store_placements(model, ws, &rotations, q);
+    // The mass matrix first, while the joint angles are still a value in registers (see
+    // `joint_angles`); then the same angles go into the workspace for the bias pass.
+    let angles = joint_angles(model, q);
+    let m = mass_matrix_from_angles(model, &angles, q);
+    store_placements(model, ws, &angles, q);
     let zero = SVector::<T, N>::zeros();
     // Bias torques C q̇ + G: Newton–Euler with q̈ = 0, on the placements just stored.
     body_motion(model, ws, qd, &zero);

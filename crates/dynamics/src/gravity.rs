@@ -19,7 +19,7 @@ pub fn gravity_torque<T: Real, const N: usize>(
     let mut accel: Vector3<T> = -model.gravity();
     for i in 0..N {
         let joint = model.joint(i);
-        accel = ws.rotation[i].apply_transpose(&joint.rotation, &joint.axis, &accel);
+        accel = ws.rotation[i].of(joint).apply_transpose(&accel);
         let b = &joint.body;
         ws.force[i] = accel * b.mass;
         ws.moment[i] = cross(&b.first_moment, &accel);

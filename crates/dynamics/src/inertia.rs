@@ -5,7 +5,8 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
-use crate::spatial::{JointRotation, rotate, rotate_symmetric, skew, symmetric};
+use crate::joint_rotation::JointRotation;
+use crate::spatial::{rotate, rotate_symmetric, skew, symmetric};
 
 /// A rigid body's inertial parameters, expressed in (and about the origin of) some frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,12 +78,11 @@ impl<T: Real> BodyInertia<T> {
     #[inline(always)]
     pub(crate) fn transformed_by_joint(
         &self,
-        rotation: &JointRotation<T>,
-        joint: &crate::Joint<T>,
+        rotation: &JointRotation<'_, T>,
         translation: &Vector3<T>,
     ) -> Self {
-        let h = rotation.apply(&joint.rotation, &joint.axis, &self.first_moment);
-        let rotated = rotation.apply_symmetric(&joint.rotation, &joint.axis, &self.inertia);
+        let h = rotation.apply(&self.first_moment);
+        let rotated = rotation.apply_symmetric(&self.inertia);
         self.shifted(h, rotated, translation)
     }
 
@@ -120,7 +120,7 @@ impl<T: Real> BodyInertia<T> {
     /// Two rigidly joined bodies, both expressed in the same frame. The inertias are symmetric,
     /// so only the upper triangles are added and the lower one mirrors them: in the mass
     /// matrix's sweep that is 6 additions instead of 9, and the compiler then knows the
-    /// mirrored entries are equal (3–5 % of the sweep's time).
+    /// mirrored entries are equal, which shortens the sweep (BENCHMARKS.md has the figure).
     pub fn added(&self, other: &Self) -> Self {
         Self {
             mass: self.mass + other.mass,

@@ -3,19 +3,20 @@
 
 use nalgebra::{SVector, Vector3};
 
+use crate::joint_rotation::JointAngle;
 use crate::model::{Joint, JointKind, Model};
-use crate::spatial::{JointRotation, cross, rotate};
+use crate::spatial::{cross, rotate};
 use crate::{Real, Workspace};
 
-/// Every body's orientation in its parent at `q` (body `i` in body `i − 1`, the base for
-/// `i = 0`), as a value: a sweep that reads them right away (the mass matrix) keeps them in
+/// The angle part of every body's orientation in its parent at `q` (body `i` in body `i − 1`,
+/// the base for `i = 0`), as a value: a sweep that reads them right away (the mass matrix) keeps them in
 /// registers instead of reading back what was just stored in a [`Workspace`], possibly in
 /// other widths than it was stored (see `pair` for what that cost).
 #[inline(always)]
-pub(crate) fn joint_rotations<T: Real, const N: usize>(
+pub(crate) fn joint_angles<T: Real, const N: usize>(
     model: &Model<T, N>,
     q: &SVector<T, N>,
-) -> [JointRotation<T>; N] {
+) -> [JointAngle<T>; N] {
     // Every angle at once, prismatic coordinates too (their values go unused): the angles
     // share vector instructions, which costs less than skipping a few.
     let offsets = model.angle_offsets();
@@ -25,9 +26,9 @@ pub(crate) fn joint_rotations<T: Real, const N: usize>(
         let shape = model.shape(i);
         match model.joint(i).kind {
             JointKind::Revolute => {
-                JointRotation::revolute(shape.skip_fixed_rotation, shape.axis_kind, sin[i], cos[i])
+                JointAngle::revolute(shape.skip_fixed_rotation, shape.axis_kind, sin[i], cos[i])
             }
-            JointKind::Prismatic => JointRotation::prismatic(shape.skip_fixed_rotation),
+            JointKind::Prismatic => JointAngle::prismatic(shape.skip_fixed_rotation),
         }
     })
 }
@@ -49,18 +50,18 @@ pub(crate) fn joint_placements<T: Real, const N: usize>(
     ws: &mut Workspace<T, N>,
     q: &SVector<T, N>,
 ) {
-    store_placements(model, ws, &joint_rotations(model, q), q);
+    store_placements(model, ws, &joint_angles(model, q), q);
 }
 
-/// [`joint_placements`] with the rotations at `q` already computed.
+/// [`joint_placements`] with the joint angles at `q` already computed.
 #[inline(always)]
 pub(crate) fn store_placements<T: Real, const N: usize>(
     model: &Model<T, N>,
     ws: &mut Workspace<T, N>,
-    rotations: &[JointRotation<T>; N],
+    angles: &[JointAngle<T>; N],
     q: &SVector<T, N>,
 ) {
-    ws.rotation = *rotations;
+    ws.rotation = *angles;
     for i in 0..N {
         ws.translation[i] = joint_origin(model.joint(i), q[i]);
     }
@@ -76,16 +77,12 @@ pub(crate) fn world_placements<T: Real, const N: usize>(
     let mut origin = Vector3::zeros();
     for i in 0..N {
         origin += rotate(&rotation, &ws.translation[i]);
-        let joint = model.joint(i);
         // R E, row by row: each row r of R becomes (Eᵀ rᵀ)ᵀ. nalgebra stores R by columns,
         // which is its three rows stored by component, as `apply_transpose_columns` takes them;
         // for an axis-aligned joint that is 18 operations instead of the product's 45.
-        ws.rotation[i].apply_transpose_columns(
-            &joint.rotation,
-            &joint.axis,
-            &mut rotation.data.0,
-            0..3,
-        );
+        ws.rotation[i]
+            .of(model.joint(i))
+            .apply_transpose_columns(&mut rotation.data.0, 0..3);
         ws.world_rotation[i] = rotation;
         ws.world_translation[i] = origin;
     }
@@ -119,13 +116,13 @@ pub(crate) fn body_motion<T: Real, const N: usize>(
     let mut accel = -model.gravity();
     for i in 0..N {
         let joint = model.joint(i);
-        let e = &ws.rotation[i];
+        let e = ws.rotation[i].of(joint);
         let r = &ws.translation[i];
         // Acceleration of this body's origin, still in the parent's axes.
         let accel_parent = accel + omega_dot.cross(r) + cross(&omega, &omega.cross(r));
-        let omega_in = e.apply_transpose(&joint.rotation, &joint.axis, &omega);
-        let omega_dot_in = e.apply_transpose(&joint.rotation, &joint.axis, &omega_dot);
-        let accel_in = e.apply_transpose(&joint.rotation, &joint.axis, &accel_parent);
+        let omega_in = e.apply_transpose(&omega);
+        let omega_dot_in = e.apply_transpose(&omega_dot);
+        let accel_in = e.apply_transpose(&accel_parent);
         let axis = &joint.axis;
         match joint.kind {
             JointKind::Revolute => {

@@ -9,7 +9,7 @@
 //! - The `std` feature (default) adds URDF loading ([`RobotDescription`]), the embedded default
 //!   robot ([`Model::default_robot`]) and load errors and warnings.
 //!
-//! Conventions (DESIGN.md): SI units, angles in radians, gravity a vector of the model (zero is
+//! Conventions (docs/ARCHITECTURE.md, "Conventions"): SI units, angles in radians, gravity a vector of the model (zero is
 //! space mode), parameters per link `m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc, fv`
 //! with the inertia about the joint frame's origin.
 #![no_std]
@@ -22,6 +22,7 @@ mod forward_dynamics;
 mod gravity;
 mod inertia;
 mod inverse_dynamics;
+mod joint_rotation;
 mod kinematics;
 mod mass_matrix;
 mod model;

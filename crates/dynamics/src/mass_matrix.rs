@@ -3,34 +3,33 @@
 
 use nalgebra::{ArrayStorage, SMatrix, SVector, Vector3};
 
+use crate::Real;
 use crate::force_columns::ForceColumns;
 use crate::inertia::BodyInertia;
-use crate::kinematics::{joint_origin, joint_rotations};
+use crate::joint_rotation::JointAngle;
+use crate::kinematics::{joint_angles, joint_origin};
 use crate::model::{JointKind, Model};
-use crate::spatial::{JointRotation, cross};
+use crate::spatial::cross;
 use crate::unroll::for_each_body_tip_to_base;
-use crate::{Real, Workspace};
 
-/// `M(q)`, symmetric positive definite for a physically consistent model. The workspace goes
-/// unused (the joint rotations stay a local value, see `joint_rotations`); it is taken so that
-/// every algorithm is called alike.
+/// `M(q)`, symmetric positive definite for a physically consistent model. No workspace: the
+/// joint rotations stay a local value (see `joint_angles`) and nothing else is kept.
 pub fn mass_matrix<T: Real, const N: usize>(
     model: &Model<T, N>,
-    _ws: &mut Workspace<T, N>,
     q: &SVector<T, N>,
 ) -> SMatrix<T, N, N> {
-    mass_matrix_from_rotations(model, &joint_rotations(model, q), q)
+    mass_matrix_from_angles(model, &joint_angles(model, q), q)
 }
 
-/// CRBA at `q` with the joint rotations already computed there (forward dynamics shares them
+/// CRBA at `q` with the joint angles already computed there (forward dynamics shares them
 /// with its bias pass), the force columns kept where the scalar keeps them best
 /// ([`Real::ForceColumns`]).
-pub(crate) fn mass_matrix_from_rotations<T: Real, const N: usize>(
+pub(crate) fn mass_matrix_from_angles<T: Real, const N: usize>(
     model: &Model<T, N>,
-    rotations: &[JointRotation<T>; N],
+    angles: &[JointAngle<T>; N],
     q: &SVector<T, N>,
 ) -> SMatrix<T, N, N> {
-    crba_sweep::<T, T::ForceColumns<N>, N>(model, rotations, q)
+    crba_sweep::<T, T::ForceColumns<N>, N>(model, angles, q)
 }
 
 /// One sweep from the tip to the base. At body `i` the composite inertia of bodies `i..N` gives
@@ -47,7 +46,7 @@ pub(crate) fn mass_matrix_from_rotations<T: Real, const N: usize>(
 #[inline(always)]
 fn crba_sweep<T: Real, C: ForceColumns<T, N>, const N: usize>(
     model: &Model<T, N>,
-    rotations: &[JointRotation<T>; N],
+    angles: &[JointAngle<T>; N],
     q: &SVector<T, N>,
 ) -> SMatrix<T, N, N> {
     // M by columns (nalgebra's storage order), filled as plain arrays: no bounds checks.
@@ -75,10 +74,10 @@ fn crba_sweep<T: Real, C: ForceColumns<T, N>, const N: usize>(
         columns.project(i, joint.kind, axis_kind, s, &mut lower[i]);
         lower[i][i] += joint.drive.armature;
         if i > 0 {
-            let e = &rotations[i];
+            let e = angles[i].of(joint);
             let mut step = |r: &Vector3<T>| {
-                columns.move_to_parent(i, e, &joint.rotation, &joint.axis, r);
-                c.transformed_by_joint(e, joint, r)
+                columns.move_to_parent(i, &e, r);
+                c.transformed_by_joint(&e, r)
             };
             // The same step either way; the first branch tells the compiler that the joint
             // turns in a coordinate plane (a revolute joint, origin fixed: read from the model
@@ -135,9 +134,9 @@ mod tests {
                 seed ^= seed << 17;
                 (seed >> 11) as f64 / (1u64 << 53) as f64 * 12.0 - 6.0
             });
-            let rotations = joint_rotations(model, &q);
-            let paired = crba_sweep::<f64, PairedColumns<N>, N>(model, &rotations, &q);
-            let component = crba_sweep::<f64, ComponentColumns<f64, N>, N>(model, &rotations, &q);
+            let angles = joint_angles(model, &q);
+            let paired = crba_sweep::<f64, PairedColumns<N>, N>(model, &angles, &q);
+            let component = crba_sweep::<f64, ComponentColumns<f64, N>, N>(model, &angles, &q);
             if exact {
                 for (a, b) in paired.iter().zip(component.iter()) {
                     assert_eq!(a.to_bits(), b.to_bits(), "{paired} vs {component}");

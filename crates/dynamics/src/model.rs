@@ -6,7 +6,6 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
 use crate::inertia::BodyInertia;
-use crate::parameters::Parameters;
 use crate::spatial::AxisKind;
 
 /// How a joint moves its child body.
@@ -434,27 +433,6 @@ impl<T: Real, const N: usize> Model<T, N> {
         let mut m = self.clone();
         m.gravity = Vector3::zeros();
         m
-    }
-
-    /// The 13-per-link parameter vector `m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc,
-    /// fv` of every body.
-    pub fn parameters(&self) -> Parameters<T, N> {
-        Parameters::from_model(self)
-    }
-
-    /// Writes a parameter vector back into the model. Any real parameter vector is accepted,
-    /// physically consistent or not (identification needs both), but it must be finite,
-    /// within [`MAX_PARAMETER`], and its masses, armatures and friction coefficients must not
-    /// be negative. On an error the model is unchanged.
-    pub fn set_parameters(&mut self, p: &Parameters<T, N>) -> Result<(), ModelError> {
-        let mut joints = self.joints;
-        for (i, j) in joints.iter_mut().enumerate() {
-            let (body, drive) = p.link(i);
-            j.body = body;
-            j.drive = drive;
-        }
-        *self = Self::new(joints, self.gravity)?;
-        Ok(())
     }
 
     /// The model in another scalar type (e.g. `f32` for a Cortex-M4F).

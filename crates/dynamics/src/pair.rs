@@ -4,12 +4,10 @@
 //! Written out because the compiler, left to vectorise the columns kept as plain arrays,
 //! moves them between memory and registers in pieces of different widths (8-byte stores read
 //! back by 16-byte loads, which a processor cannot forward from its store buffer and so waits
-//! for: the likely cost). A value of this type is only ever moved whole. With the joint
-//! rotations kept a local value too (`kinematics::joint_rotations`) this is the largest part
-//! of what took the KR210's mass matrix from 156 to 122 ns on the development machine
-//! (`benches/ab.sh e7185c1 0b02688 kr210 mass_matrix`, which also spans the one-round angle
-//! reduction and the composite's symmetric sum; BENCHMARKS.md ranks the steps). Either change
-//! alone gained under 5 %.
+//! for). A value of this type is only ever moved whole. Together with the joint angles kept a
+//! local value (`kinematics::joint_angles`) it is what makes the mass matrix fast on x86_64;
+//! neither change pays alone (BENCHMARKS.md, "Mass matrix: paired force columns", has the
+//! measurements).
 //!
 //! An SSE2 register: compiled only where the target has SSE2 (every ordinary x86_64 target;
 //! not, say, `x86_64-unknown-none`, where `f64` keeps the component store). Every lane rounds

@@ -1,13 +1,16 @@
-//! The parameter vector `p` of equation (1): 13 numbers per link, in the order of DESIGN.md,
-//! `m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc, fv`, with the first moment
-//! `(mx, my, mz) = m·c` and the inertia about the joint (link-frame) origin, so that the
-//! torque is linear in `p`: `τ = Y(q, q̇, q̈) p`.
+//! The parameter vector `p` of equation (1): 13 numbers per link, in the order of
+//! docs/ARCHITECTURE.md ("Conventions"), `m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc,
+//! fv`, with the first moment `(mx, my, mz) = m·c` and the inertia about the joint (link-frame)
+//! origin, so that the torque is linear in `p`: `τ = Y(q, q̇, q̈) p`.
+//!
+//! The conversions between a [`Model`] and its parameters live here, not in `model.rs`: the
+//! model does not depend on this module, only this module on the model.
 
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
 use crate::inertia::BodyInertia;
-use crate::model::{Drive, Model};
+use crate::model::{Drive, Model, ModelError};
 
 /// Parameters per link.
 pub const PARAMETERS_PER_LINK: usize = 13;
@@ -23,8 +26,22 @@ pub mod index {
     pub const M: usize = 0;
     /// First moment, x (then y = 2, z = 3).
     pub const MX: usize = 1;
+    /// First moment, y.
+    pub const MY: usize = 2;
+    /// First moment, z.
+    pub const MZ: usize = 3;
     /// First inertia entry `Ixx` (then Ixy, Ixz, Iyy, Iyz, Izz).
     pub const IXX: usize = 4;
+    /// Inertia entry `Ixy`.
+    pub const IXY: usize = 5;
+    /// Inertia entry `Ixz`.
+    pub const IXZ: usize = 6;
+    /// Inertia entry `Iyy`.
+    pub const IYY: usize = 7;
+    /// Inertia entry `Iyz`.
+    pub const IYZ: usize = 8;
+    /// Inertia entry `Izz`.
+    pub const IZZ: usize = 9;
     /// Armature.
     pub const IA: usize = 10;
     /// Coulomb friction.
@@ -98,17 +115,42 @@ impl<T: Real, const N: usize> Parameters<T, N> {
 
     /// The body inertia and drive of link `i`.
     pub fn link(&self, i: usize) -> (BodyInertia<T>, Drive<T>) {
+        use index::*;
         let p = &self.links[i];
+        let (xy, xz, yz) = (p[IXY], p[IXZ], p[IYZ]);
         let body = BodyInertia {
-            mass: p[0],
-            first_moment: Vector3::new(p[1], p[2], p[3]),
-            inertia: Matrix3::new(p[4], p[5], p[6], p[5], p[7], p[8], p[6], p[8], p[9]),
+            mass: p[M],
+            first_moment: Vector3::new(p[MX], p[MY], p[MZ]),
+            inertia: Matrix3::new(p[IXX], xy, xz, xy, p[IYY], yz, xz, yz, p[IZZ]),
         };
         let drive = Drive {
-            armature: p[10],
-            coulomb: p[11],
-            viscous: p[12],
+            armature: p[IA],
+            coulomb: p[FC],
+            viscous: p[FV],
         };
         (body, drive)
+    }
+}
+
+impl<T: Real, const N: usize> Model<T, N> {
+    /// The 13-per-link parameter vector `m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc,
+    /// fv` of every body.
+    pub fn parameters(&self) -> Parameters<T, N> {
+        Parameters::from_model(self)
+    }
+
+    /// Writes a parameter vector back into the model. Any real parameter vector is accepted,
+    /// physically consistent or not (identification needs both), but it must be finite,
+    /// within [`MAX_PARAMETER`](crate::MAX_PARAMETER), and its masses, armatures and friction
+    /// coefficients must not be negative. On an error the model is unchanged.
+    pub fn set_parameters(&mut self, p: &Parameters<T, N>) -> Result<(), ModelError> {
+        let mut joints = *self.joints();
+        for (i, j) in joints.iter_mut().enumerate() {
+            let (body, drive) = p.link(i);
+            j.body = body;
+            j.drive = drive;
+        }
+        *self = Self::new(joints, *self.gravity())?;
+        Ok(())
     }
 }

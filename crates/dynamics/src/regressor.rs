@@ -1,5 +1,5 @@
 //! The joint-torque regressor `Y(q, q̇, q̈)` of equation (2): `τ = Y p` with 13 columns per link
-//! (DESIGN.md order), friction and armature included, so `Y p` equals equation (1) exactly.
+//! (the order of docs/ARCHITECTURE.md, "Conventions"), friction and armature included, so `Y p` equals equation (1) exactly.
 //!
 //! Cost: each body's 10 inertial columns are formed once in its own frame (the wrench a unit
 //! parameter produces, from the Newton–Euler accelerations). Entry `(j, b)` is joint `j`'s unit
@@ -85,15 +85,15 @@ pub fn regressor<T: Real, const N: usize>(
         let joint = model.joint(b);
         // Joints before b, from body b − 1 to body b: the linear part moves to the new origin
         // (v + ω × r), then both turn into b's axes.
-        let e = &ws.rotation[b];
+        let e = ws.rotation[b].of(joint);
         let r = &ws.translation[b];
         for j in 0..b {
             lin[0][j] += ang[1][j] * r.z - ang[2][j] * r.y;
             lin[1][j] += ang[2][j] * r.x - ang[0][j] * r.z;
             lin[2][j] += ang[0][j] * r.y - ang[1][j] * r.x;
         }
-        e.apply_transpose_columns(&joint.rotation, &joint.axis, &mut ang, 0..b);
-        e.apply_transpose_columns(&joint.rotation, &joint.axis, &mut lin, 0..b);
+        e.apply_transpose_columns(&mut ang, 0..b);
+        e.apply_transpose_columns(&mut lin, 0..b);
         // Joint b itself, at its own origin.
         let (own_ang, own_lin) = match joint.kind {
             JointKind::Revolute => (joint.axis, Vector3::zeros()),

@@ -57,9 +57,9 @@ pub(crate) fn joint_torques_from_forces<T: Real, const N: usize>(
             JointKind::Prismatic => dot(&joint.axis, &f),
         } + joint.drive.armature * qdd[i];
         if i > 0 {
-            let f_parent = ws.rotation[i].apply(&joint.rotation, &joint.axis, &f);
-            let n_parent = ws.rotation[i].apply(&joint.rotation, &joint.axis, &n)
-                + cross(&ws.translation[i], &f_parent);
+            let e = ws.rotation[i].of(joint);
+            let f_parent = e.apply(&f);
+            let n_parent = e.apply(&n) + cross(&ws.translation[i], &f_parent);
             ws.force[i - 1] += f_parent;
             ws.moment[i - 1] += n_parent;
         }

@@ -11,8 +11,9 @@
 //! and within 1.1e-20 plus an ulp of it in absolute terms: near a zero of sin or cos the tiny
 //! value there has a larger relative error (1e-7 at |cos x| = 6e-19), which nothing that
 //! uses a joint rotation, whose entries are of order one, can see. The full chain (a second
-//! reduction round and kernels that take its tail) measured 6–9 ns slower in every
-//! algorithm: each waits on these values before its first sweep can start.
+//! reduction round and kernels that take its tail) is measurably slower in every algorithm
+//! (BENCHMARKS.md, "One reduction round"): each waits on these values before its first sweep
+//! can start.
 
 /// `(sin x, cos x)` in f64.
 #[inline(always)]

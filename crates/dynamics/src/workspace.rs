@@ -4,13 +4,14 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
-use crate::spatial::JointRotation;
+use crate::joint_rotation::JointAngle;
 
 /// Per-joint scratch space for a chain of `N` joints.
 #[derive(Clone, Debug)]
 pub struct Workspace<T: Real, const N: usize> {
-    /// Orientation of body `i` in body `i − 1` (the base for `i = 0`) at the current `q`.
-    pub(crate) rotation: [JointRotation<T>; N],
+    /// Orientation of body `i` in body `i − 1` (the base for `i = 0`) at the current `q`: its
+    /// angle part, completed by joint `i` of the model (`JointAngle::of`).
+    pub(crate) rotation: [JointAngle<T>; N],
     /// Origin of body `i` in body `i − 1` at the current `q`.
     pub(crate) translation: [Vector3<T>; N],
     /// Angular velocity of body `i`, in its own frame.
@@ -41,7 +42,7 @@ impl<T: Real, const N: usize> Workspace<T, N> {
         let v = Vector3::zeros();
         let m = Matrix3::zeros();
         Self {
-            rotation: [JointRotation::identity(); N],
+            rotation: [JointAngle::identity(); N],
             translation: [v; N],
             omega: [v; N],
             omega_dot: [v; N],

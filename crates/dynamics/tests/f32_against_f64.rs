@@ -61,10 +61,10 @@ fn f32_tracks_f64_on_the_kr210() {
             2e-5,
             "gravity",
         );
-        let m = mass_matrix(&m64, &mut w64, &q);
+        let m = mass_matrix(&m64, &q);
         record(
             2,
-            up(mass_matrix(&m32, &mut w32, &q3).as_slice()),
+            up(mass_matrix(&m32, &q3).as_slice()),
             m.as_slice(),
             2e-5,
             "mass matrix",

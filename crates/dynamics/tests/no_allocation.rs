@@ -50,12 +50,12 @@ fn no_algorithm_allocates() {
         std::hint::black_box(inverse_dynamics(&model, &mut ws, &q, &qd, &qdd));
         std::hint::black_box(friction_torque(&model, &qd));
         std::hint::black_box(gravity_torque(&model, &mut ws, &q));
-        std::hint::black_box(mass_matrix(&model, &mut ws, &q));
+        std::hint::black_box(mass_matrix(&model, &q));
         std::hint::black_box(coriolis_matrix(&model, &mut ws, &q, &qd));
         std::hint::black_box(forward_dynamics(&model, &mut ws, &q, &qd, &tau).unwrap());
         regressor(&model, &mut ws, &q, &qd, &qdd, &mut y);
         std::hint::black_box(y.apply(&model.parameters()));
-        std::hint::black_box(kinetic_energy(&model, &mut ws, &q, &qd));
+        std::hint::black_box(kinetic_energy(&model, &q, &qd));
         std::hint::black_box(potential_energy(&model, &mut ws, &q));
         step(
             &model,
@@ -76,7 +76,7 @@ fn no_algorithm_allocates() {
         )
         .unwrap();
         std::hint::black_box(rnea(&model32, &mut ws32, &q3, &qd3, &qdd3));
-        std::hint::black_box(mass_matrix(&model32, &mut ws32, &q3));
+        std::hint::black_box(mass_matrix(&model32, &q3));
         std::hint::black_box(coriolis_matrix(&model32, &mut ws32, &q3, &qd3));
         regressor(&model32, &mut ws32, &q3, &qd3, &qdd3, &mut y32);
         std::hint::black_box(model.without_gravity());

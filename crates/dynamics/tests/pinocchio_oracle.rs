@@ -135,7 +135,7 @@ fn compare<const N: usize>(robot: &str) {
             vector::<N>(&st["gravity_torque"]).as_slice(),
             &mut worst[1],
         );
-        let m = mass_matrix(&model, &mut ws, &q);
+        let m = mass_matrix(&model, &q);
         check(
             robot,
             "mass matrix",

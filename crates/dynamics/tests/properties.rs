@@ -35,10 +35,9 @@ fn random_state(rng: &mut Rng) -> (SVector<f64, 6>, SVector<f64, 6>, SVector<f64
 fn mass_matrix_is_symmetric_positive_definite() {
     let mut rng = Rng::new(1);
     for (name, model) in robots() {
-        let mut ws = Workspace::new();
         for _ in 0..STATES {
             let (q, _, _) = random_state(&mut rng);
-            let m = mass_matrix(&model, &mut ws, &q);
+            let m = mass_matrix(&model, &q);
             assert_eq!(m, m.transpose(), "{name}: M must be exactly symmetric");
             let eig = m.symmetric_eigenvalues();
             assert!(
@@ -60,13 +59,13 @@ fn mdot_minus_2c_is_skew_symmetric_and_c_qd_matches_rnea() {
         let mut ws = Workspace::new();
         for _ in 0..STATES {
             let (q, qd, _) = random_state(&mut rng);
-            let plus = mass_matrix(&model, &mut ws, &(q + qd * h));
-            let minus = mass_matrix(&model, &mut ws, &(q - qd * h));
+            let plus = mass_matrix(&model, &(q + qd * h));
+            let minus = mass_matrix(&model, &(q - qd * h));
             let m_dot = (plus - minus) / (2.0 * h);
             let c = coriolis_matrix(&model, &mut ws, &q, &qd);
             let n: SMatrix<f64, 6, 6> = m_dot - c * 2.0;
-            let scale = norm(mass_matrix(&model, &mut ws, &q).as_slice()) * norm(qd.as_slice())
-                + norm(c.as_slice());
+            let scale =
+                norm(mass_matrix(&model, &q).as_slice()) * norm(qd.as_slice()) + norm(c.as_slice());
             let asym = norm((n + n.transpose()).as_slice());
             assert!(
                 asym <= 1e-7 * scale,
@@ -181,10 +180,10 @@ fn rk4_energy_drift(dt: f64) -> (f64, f64) {
         qd: SVector::from([0.4, -0.3, 0.5, 1.0, -0.8, 1.2]),
     };
     let energy = |ws: &mut Workspace<f64, 6>, s: &State<f64, 6>| {
-        kinetic_energy(&model, ws, &s.q, &s.qd) + potential_energy(&model, ws, &s.q)
+        kinetic_energy(&model, &s.q, &s.qd) + potential_energy(&model, ws, &s.q)
     };
     let e0 = energy(&mut ws, &state);
-    let kinetic0 = kinetic_energy(&model, &mut ws, &state.q, &state.qd);
+    let kinetic0 = kinetic_energy(&model, &state.q, &state.qd);
     let steps = (10.0 / dt).round() as usize;
     let mut worst: f64 = 0.0;
     for _ in 0..steps {

@@ -23,7 +23,7 @@
 // Harmonics of the Fourier reference (eq. 10): the second dimension of its coefficient arrays.
 #define ZEROG_FOURIER_HARMONICS 5
 
-// Parameters per link, `m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc, fv` (DESIGN.md).
+// Parameters per link, `m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc, fv` (docs/ARCHITECTURE.md).
 #define ZEROG_PARAMETERS_PER_LINK 13
 
 // `ZerogStepReport::fault_joint` when the fault concerns no joint (or there is none).

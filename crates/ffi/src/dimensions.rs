@@ -9,7 +9,7 @@ pub const ZEROG_DOF: usize = 6;
 /// Harmonics of the Fourier reference (eq. 10): the second dimension of its coefficient arrays.
 pub const ZEROG_FOURIER_HARMONICS: usize = 5;
 
-/// Parameters per link, `m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc, fv` (DESIGN.md).
+/// Parameters per link, `m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc, fv` (docs/ARCHITECTURE.md).
 pub const ZEROG_PARAMETERS_PER_LINK: usize = 13;
 
 const _: () = assert!(ZEROG_PARAMETERS_PER_LINK == zerog_dynamics::PARAMETERS_PER_LINK);

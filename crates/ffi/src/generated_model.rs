@@ -105,7 +105,7 @@ pub(crate) fn generated_gravity<T: Real>() -> Vector3<T> {
 }
 
 /// The generated kinematics with `parameters` (13 per link, link by link, the order of
-/// DESIGN.md: typically identified ones) and `gravity` [m/s²] in the base frame. The joints
+/// docs/ARCHITECTURE.md, "Conventions": typically identified ones) and `gravity` [m/s²] in the base frame. The joints
 /// are built with the parameters in place and checked once (a firmware's init stack is small:
 /// no second model is made to be overwritten).
 pub fn model_with_parameters<T: Real>(

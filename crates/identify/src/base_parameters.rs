@@ -1,4 +1,4 @@
-//! Base parameters (equations 5–8, with the errata of DESIGN.md). The columns of `W` that the
+//! Base parameters (equations 5–8, corrected: docs/ARCHITECTURE.md, "Errata", item 4). The columns of `W` that the
 //! data cannot tell apart are found on the QR-compressed `W` (same column geometry, `n × n`):
 //! columns with no effect at all are set aside, the others normalised to unit length (so the
 //! rank does not depend on the units of the parameters), and a column-pivoted QR (faer)

@@ -227,7 +227,8 @@ impl From<zerog_dynamics::ModelError> for IdentifyError {
     }
 }
 
-/// Checks that `value` lies in an open or closed interval, naming it otherwise.
+/// `Ok` when the caller's check `ok` holds; otherwise an [`IdentifyError::InvalidArgument`]
+/// naming the argument `what`, its `value` and what was `expected`.
 pub(crate) fn require(
     ok: bool,
     what: &str,

@@ -1,4 +1,5 @@
-//! The excitation trajectory of equation (10), corrected (DESIGN.md): per joint `i`,
+//! The excitation trajectory of equation (10), corrected (docs/ARCHITECTURE.md, "Errata",
+//! items 1 and 2): per joint `i`,
 //!
 //! `q_i(t)  = q_i0 + Σ_l [a_il/(w_f l) sin(w_f l t) − b_il/(w_f l) cos(w_f l t)]`,
 //! `q̇_i(t)  = Σ_l [a_il cos(w_f l t) + b_il sin(w_f l t)]`,

@@ -1,7 +1,7 @@
 //! # zerog-identify
 //!
 //! Identification of a serial arm's dynamic parameters (section 2 of the paper, with the errata
-//! of DESIGN.md): experiment records and their signal processing, the observation matrix `W`,
+//! of docs/ARCHITECTURE.md): experiment records and their signal processing, the observation matrix `W`,
 //! base parameters by column-pivoted QR, least-squares and physically consistent estimates,
 //! validation metrics and optimised excitation trajectories.
 //!
@@ -22,7 +22,7 @@
 //!
 //! [`identify`] runs 2–4 and checks that the experiment excites every structural base
 //! parameter. [`design_excitation`] optimises the Fourier trajectory of equation (10).
-//! The columns are 13 per link in the order of DESIGN.md, then the optional [`DriveTerms`]
+//! The columns are 13 per link in the order of docs/ARCHITECTURE.md ("Conventions"), then the optional [`DriveTerms`]
 //! (torque offsets, coupled drives), described by a [`ParameterLayout`].
 //!
 //! ```

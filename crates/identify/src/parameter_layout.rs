@@ -1,5 +1,5 @@
 //! The columns of the observation matrix: 13 standard parameters per link in the order of
-//! DESIGN.md (`m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc, fv`), named with the
+//! docs/ARCHITECTURE.md, "Conventions" (`m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, Ia, fc, fv`), named with the
 //! 1-based link number (`Izz1`, `fv6`), then the optional drive columns.
 
 use zerog_dynamics::{PARAMETER_NAMES, PARAMETERS_PER_LINK};

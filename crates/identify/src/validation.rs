@@ -4,7 +4,7 @@
 //! positive definite on random configurations).
 
 use zerog_dynamics::nalgebra::{SVector, SymmetricEigen};
-use zerog_dynamics::{Model, Workspace, mass_matrix};
+use zerog_dynamics::{Model, mass_matrix};
 
 use crate::data_checks::{IdentifyLimits, IdentifyWarning, check_validation};
 use crate::random::SplitMix64;
@@ -139,7 +139,6 @@ pub fn physical_consistency<const N: usize>(
         })
         .collect();
     let mut rng = SplitMix64::new(seed);
-    let mut ws = Workspace::new();
     let mut smallest = f64::INFINITY;
     for _ in 0..configurations {
         let q = SVector::<f64, N>::from_fn(|i, _| {
@@ -149,7 +148,7 @@ pub fn physical_consistency<const N: usize>(
             let high = if l.upper.is_finite() { l.upper } else { pi };
             rng.uniform(low, high)
         });
-        let m = mass_matrix(model, &mut ws, &q);
+        let m = mass_matrix(model, &q);
         let m = faer::Mat::from_fn(N, N, |i, j| m[(i, j)]);
         let e = m
             .self_adjoint_eigenvalues(faer::Side::Lower)

@@ -98,7 +98,7 @@ pub(crate) fn evaluate<const N: usize>(
             Algorithm::GravityTorque => {
                 o.copy_from_slice(gravity_torque(model, &mut ws, &arg(0)).as_slice())
             }
-            Algorithm::MassMatrix => write_row_major(o, &mass_matrix(model, &mut ws, &arg(0))),
+            Algorithm::MassMatrix => write_row_major(o, &mass_matrix(model, &arg(0))),
             Algorithm::CoriolisMatrix => {
                 write_row_major(o, &coriolis_matrix(model, &mut ws, &arg(0), &arg(1)))
             }
@@ -115,7 +115,7 @@ pub(crate) fn evaluate<const N: usize>(
             Algorithm::FrictionTorque => {
                 o.copy_from_slice(friction_torque(model, &arg(0)).as_slice())
             }
-            Algorithm::KineticEnergy => o[0] = kinetic_energy(model, &mut ws, &arg(0), &arg(1)),
+            Algorithm::KineticEnergy => o[0] = kinetic_energy(model, &arg(0), &arg(1)),
             Algorithm::PotentialEnergy => o[0] = potential_energy(model, &mut ws, &arg(0)),
         }
         // The algorithms return plain numbers (they are the servo path, which never branches

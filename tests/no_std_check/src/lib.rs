@@ -62,7 +62,7 @@ pub extern "C" fn zerog_no_std_check(q: f32) -> f32 {
     let mut sum = rnea(&model, &mut ws, &q, &q, &q).sum();
     sum += inverse_dynamics(&model, &mut ws, &q, &q, &q).sum();
     sum += gravity_torque(&model, &mut ws, &q).sum();
-    sum += mass_matrix(&model, &mut ws, &q).sum();
+    sum += mass_matrix(&model, &q).sum();
     sum += coriolis_matrix(&model, &mut ws, &q, &q).sum();
     sum += forward_dynamics(&model, &mut ws, &q, &q, &q)
         .map(|a| a.sum())
