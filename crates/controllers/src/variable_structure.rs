@@ -75,7 +75,7 @@ impl<T: Real, const N: usize> SwitchingGains<T, N> {
             let switch = if layer > T::zero() {
                 (e / layer).max(-T::one()).min(T::one())
             } else {
-                sign_without_branch(e)
+                e.sign_or_zero()
             };
             upsilon * switch
         })
@@ -141,12 +141,4 @@ impl<T: Real, const N: usize> ControlLaw<T, N> for VariableStructureLaw<T, N> {
             switching: self.switching.torque(&error.velocity),
         }
     }
-}
-
-/// `sign(x)` with `sign(0) = 0` (and 0 for NaN), as `(x > 0) − (x < 0)`: no branch.
-#[inline(always)]
-fn sign_without_branch<T: Real>(x: T) -> T {
-    let positive = T::lit(f64::from(u8::from(x > T::zero())));
-    let negative = T::lit(f64::from(u8::from(x < T::zero())));
-    positive - negative
 }
