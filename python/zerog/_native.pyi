@@ -20,7 +20,7 @@ __all__ = [
     "Model", "ModelError", "ModelInUseError", "PdPlus", "QuinticMove", "RecordError", "RecordWriter", "Reference",
     "Status", "UrdfError", "VariableStructure", "read_csv", "read_record", "urdf_sha256",
     "write_csv", "write_record", "__version__",
-    "DEFAULT_ROBOT_URDF", "ConsistentEstimate", "Estimate", "ExcitationDesign", "Experiment",
+    "DEFAULT_ROBOT_URDF", "DEFAULT_ROBOT_DRIVES", "ConsistentEstimate", "Estimate", "ExcitationDesign", "Experiment",
     "Identification", "IdentifyError", "IdentifyWarning", "PredictionErrors", "design_excitation", "identify",
     "physical_consistency", "excitation_limits",
 ]
@@ -32,6 +32,9 @@ MAX_DOF: int
 PARAMETER_NAMES: List[str]
 #: The most harmonics a FourierTrajectory may have.
 MAX_HARMONICS: int
+#: The default robot's drives, per joint: "armature" [kg m²], "frictionloss" (Coulomb)
+#: [N m], "damping" (viscous) [N m s/rad], "torque_limit" [N m].
+DEFAULT_ROBOT_DRIVES: Dict[str, List[float]]
 
 class UrdfError(ValueError): ...
 class ModelError(ValueError): ...

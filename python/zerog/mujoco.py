@@ -32,23 +32,18 @@ from typing import Optional, Sequence, Tuple, Union
 import mujoco  # type: ignore[import-untyped]
 import numpy as np
 
+from ._native import DEFAULT_ROBOT_DRIVES as _DEFAULT_ROBOT_DRIVES
 from ._native import DEFAULT_ROBOT_URDF, Model
 
 _ArrayLike = Union[float, Sequence[float], np.ndarray]
 
 PAYLOAD_LINK = "zerog_payload"
 
-#: The default robot's drives (its URDF has none): orders of magnitude for a 210 kg-payload
-#: arm, the same as the Rust closed-loop tests' plant (crates/controllers/tests/common):
-#: armature = rotor inertia x gear ratio² (3e-3 kg m² x 220² ≈ 150 kg m² on the main axes,
-#: 3e-4 x 100² = 3 kg m² on A6), dry friction a few % of the rated torques, viscous friction
-#: of the same order per rad/s, and torque limits of that size of motor.
-DEFAULT_ROBOT_DRIVES = {
-    "armature": [150.0, 150.0, 80.0, 12.0, 12.0, 3.0],
-    "frictionloss": [400.0, 400.0, 250.0, 40.0, 40.0, 25.0],
-    "damping": [300.0, 300.0, 150.0, 25.0, 25.0, 15.0],
-    "torque_limit": [20e3, 25e3, 12e3, 2e3, 2e3, 1.2e3],
-}
+#: The default robot's drives (its URDF has none), from the one table of them in Rust
+#: (``zerog_controllers::DEFAULT_ROBOT_DRIVES``, which the Rust closed-loop tests' plant also
+#: uses): armature [kg m²], ``frictionloss`` (Coulomb) [N m], ``damping`` (viscous)
+#: [N m s/rad] and ``torque_limit`` [N m] per joint.
+DEFAULT_ROBOT_DRIVES = {key: list(values) for key, values in _DEFAULT_ROBOT_DRIVES.items()}
 
 
 def _per_joint(value: Optional[_ArrayLike], dof: int, name: str) -> Optional[np.ndarray]:

@@ -56,6 +56,7 @@ mod cascade;
 mod clock;
 mod computed_torque;
 mod controller;
+mod default_robot_drives;
 mod derivative_filter;
 mod error;
 mod fourier;
@@ -78,6 +79,7 @@ pub use cascade::{
 pub use clock::Clock;
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains, ComputedTorqueLaw};
 pub use controller::{Command, ControlLaw, Controller};
+pub use default_robot_drives::{DEFAULT_ROBOT_DRIVES, DriveTable};
 pub use derivative_filter::FilteredDerivative;
 pub use error::ConfigError;
 pub use fourier::{FourierPeaks, FourierTrajectory};

@@ -23,6 +23,13 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_DOF", dispatch::MAX_DOF)?;
     m.add("DEFAULT_ROBOT_URDF", zerog_dynamics::DEFAULT_ROBOT_URDF)?;
+    let drives = zerog_controllers::DEFAULT_ROBOT_DRIVES;
+    let table = pyo3::types::PyDict::new(m.py());
+    table.set_item("armature", drives.armature.to_vec())?;
+    table.set_item("frictionloss", drives.coulomb.to_vec())?;
+    table.set_item("damping", drives.viscous.to_vec())?;
+    table.set_item("torque_limit", drives.torque_limit.to_vec())?;
+    m.add("DEFAULT_ROBOT_DRIVES", table)?;
     m.add("PARAMETER_NAMES", zerog_dynamics::PARAMETER_NAMES.to_vec())?;
     errors::register(m)?;
     m.add_class::<model::PyModel>()?;

@@ -2,10 +2,8 @@
 //! friction and armature), the controller's wrong model, the test trajectory, the gains, and
 //! a 1 kHz sampled-data simulation.
 //!
-//! Plant drive parameters (the URDF has none; orders of magnitude for a 210 kg-payload arm):
-//! armature `Ia` = motor rotor inertia × gear ratio² (e.g. 3e-3 kg m² × 220² ≈ 150 kg m² on
-//! the main axes, 3e-4 × 100² = 3 kg m² on A6); Coulomb friction a few % of the joints'
-//! rated torques; viscous friction of the same order per rad/s.
+//! Plant drive parameters: the default robot's (`zerog_controllers::DEFAULT_ROBOT_DRIVES`, the
+//! URDF has none).
 //!
 //! The controller's model: masses and first moments alternately +20 % and −20 % (link 1 +,
 //! link 2 −, …; the centres of mass stay put), friction halved, armature missing.
@@ -18,8 +16,9 @@
 #![allow(dead_code)]
 
 use zerog_controllers::{
-    CascadeGains, ComputedTorqueGains, ControlLaw, Controller, FourierTrajectory, GravityMode,
-    PdGains, Reference, SafetyConfig, SwitchingGains, joint_inertia_envelope, switching_gain_bound,
+    CascadeGains, ComputedTorqueGains, ControlLaw, Controller, DEFAULT_ROBOT_DRIVES,
+    FourierTrajectory, GravityMode, PdGains, Reference, SafetyConfig, SwitchingGains,
+    joint_inertia_envelope, switching_gain_bound,
 };
 use zerog_dynamics::nalgebra::SVector;
 use zerog_dynamics::simulate::{Integrator, State, step};
@@ -39,13 +38,13 @@ pub const BANDWIDTH: f64 = 30.0;
 pub const DAMPING: f64 = 1.0;
 
 /// Armature of the true plant [kg m²].
-pub const ARMATURE: [f64; 6] = [150.0, 150.0, 80.0, 12.0, 12.0, 3.0];
+pub const ARMATURE: [f64; 6] = DEFAULT_ROBOT_DRIVES.armature;
 /// Coulomb friction of the true plant [N m].
-pub const COULOMB: [f64; 6] = [400.0, 400.0, 250.0, 40.0, 40.0, 25.0];
+pub const COULOMB: [f64; 6] = DEFAULT_ROBOT_DRIVES.coulomb;
 /// Viscous friction of the true plant [N m s/rad].
-pub const VISCOUS: [f64; 6] = [300.0, 300.0, 150.0, 25.0, 25.0, 15.0];
+pub const VISCOUS: [f64; 6] = DEFAULT_ROBOT_DRIVES.viscous;
 /// Torque limits [N m] (assumed: the URDF's effort limits are unknown).
-pub const TORQUE_LIMIT: [f64; 6] = [20e3, 25e3, 12e3, 2e3, 2e3, 1.2e3];
+pub const TORQUE_LIMIT: [f64; 6] = DEFAULT_ROBOT_DRIVES.torque_limit;
 
 /// The KR210 with armature, Coulomb and viscous friction on every joint (10 kg m², 50 N m,
 /// 20 N m s), so that every term of the controllers' model is non-zero.

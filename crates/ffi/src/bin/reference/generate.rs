@@ -43,10 +43,10 @@ pub fn generate() -> Result<Sequence, String> {
     let fail = |what: &str, e: &dyn std::fmt::Debug| format!("{what}: {e:?}");
     let mut random = Random(0x5eed_2e70_9f1f_0001);
 
-    // The controller's model: the URDF's bodies plus drives of the size a KR210 has (its
-    // URDF gives none): rotor inertia reflected through the gearbox, Coulomb and viscous
-    // friction.
-    let armature = [150.0, 150.0, 80.0, 12.0, 12.0, 3.0];
+    // The controller's model: the URDF's bodies plus the default robot's armature and an
+    // estimate of its friction below the table's (a commissioning estimate is off; the plant
+    // below adds 20 % to the estimate).
+    let armature = zerog_controllers::DEFAULT_ROBOT_DRIVES.armature;
     let coulomb = [250.0, 250.0, 120.0, 20.0, 20.0, 8.0];
     let viscous = [180.0, 180.0, 90.0, 12.0, 12.0, 4.0];
     let urdf = zerog_ffi::generated_model::<f64>().map_err(|e| fail("generated model", &e))?;
