@@ -109,7 +109,7 @@ fn render(source: &str, d: &RobotDescription) -> String {
         s,
         "const _: () = assert!(GENERATED_DOF == crate::ZEROG_DOF, {});",
         quoted(&format!(
-            "the URDF chain ({source}) has {dof} joints: set ZEROG_DOF in crates/ffi/src/dimensions.rs to {dof} and regenerate include/zerog.h"
+            "the URDF chain ({source}) has {dof} joints: set ZEROG_DOF in crates/ffi/src/dimensions.rs to {dof}, run `cargo run -p zerog-ffi --features measure --bin zerog-ffi-generate` and regenerate include/zerog.h"
         ))
     );
     let names: Vec<String> = d.joint_names.iter().map(|n| quoted(n)).collect();

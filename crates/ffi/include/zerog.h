@@ -17,7 +17,8 @@
 
 // Joints of the model and of every controller: the length of every joint array of the API.
 // Must equal the generated model's joint count (the build fails with a message if not); for
-// another arm, change it here and regenerate `include/zerog.h`.
+// another arm, change it here, rerun the generator of `src/generated_abi.rs` (the storage
+// sizes depend on it) and regenerate `include/zerog.h`.
 #define ZEROG_DOF 6
 
 // Harmonics of the Fourier reference (eq. 10): the second dimension of its coefficient arrays.
@@ -29,35 +30,45 @@
 // `ZerogStepReport::fault_joint` when the fault concerns no joint (or there is none).
 #define ZEROG_NO_JOINT UINT32_MAX
 
-// 64-bit words of a [`ZerogModelF64`].
-#define ZEROG_MODEL_F64_WORDS (15 + (74 * ZEROG_DOF))
+// 64-bit words of a [`ZerogModelF64`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_MODEL_F64_WORDS 438
 
-// 64-bit words of a [`ZerogModelF32`].
-#define ZEROG_MODEL_F32_WORDS (14 + (38 * ZEROG_DOF))
+// 64-bit words of a [`ZerogModelF32`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_MODEL_F32_WORDS 220
 
-// 64-bit words of a [`ZerogPdPlusF64`].
-#define ZEROG_PD_PLUS_F64_WORDS (34 + (95 * ZEROG_DOF))
+// 64-bit words of a [`ZerogPdPlusF64`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_PD_PLUS_F64_WORDS 583
 
-// 64-bit words of a [`ZerogPdPlusF32`].
-#define ZEROG_PD_PLUS_F32_WORDS (21 + (49 * ZEROG_DOF))
+// 64-bit words of a [`ZerogPdPlusF32`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_PD_PLUS_F32_WORDS 294
 
-// 64-bit words of a [`ZerogVsF64`].
-#define ZEROG_VS_F64_WORDS (34 + (97 * ZEROG_DOF))
+// 64-bit words of a [`ZerogVsF64`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_VS_F64_WORDS 595
 
-// 64-bit words of a [`ZerogVsF32`].
-#define ZEROG_VS_F32_WORDS (21 + (50 * ZEROG_DOF))
+// 64-bit words of a [`ZerogVsF32`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_VS_F32_WORDS 300
 
-// 64-bit words of a [`ZerogCascadeF64`].
-#define ZEROG_CASCADE_F64_WORDS (37 + (99 * ZEROG_DOF))
+// 64-bit words of a [`ZerogCascadeF64`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_CASCADE_F64_WORDS 610
 
-// 64-bit words of a [`ZerogCascadeF32`].
-#define ZEROG_CASCADE_F32_WORDS (23 + (51 * ZEROG_DOF))
+// 64-bit words of a [`ZerogCascadeF32`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_CASCADE_F32_WORDS 308
 
-// 64-bit words of a [`ZerogComputedTorqueF64`].
-#define ZEROG_COMPUTED_TORQUE_F64_WORDS (34 + (95 * ZEROG_DOF))
+// 64-bit words of a [`ZerogComputedTorqueF64`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_COMPUTED_TORQUE_F64_WORDS 583
 
-// 64-bit words of a [`ZerogComputedTorqueF32`].
-#define ZEROG_COMPUTED_TORQUE_F32_WORDS (21 + (49 * ZEROG_DOF))
+// 64-bit words of a [`ZerogComputedTorqueF32`]: the size of the value it holds (with its tag, or its
+// constructor's result while it is built), as measured on the build machine.
+#define ZEROG_COMPUTED_TORQUE_F32_WORDS 294
 
 // What a call did. A `uint32_t` in C.
 enum ZerogStatus
@@ -188,10 +199,10 @@ typedef uint32_t ZerogVelocityFeedforward;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// A cascaded PD+ controller, in `f64`.
-typedef struct ZerogCascadeF64 {
-  uint64_t _opaque[ZEROG_CASCADE_F64_WORDS];
-} ZerogCascadeF64;
+// A PD+ controller, in `f64`.
+typedef struct ZerogPdPlusF64 {
+  uint64_t _opaque[ZEROG_PD_PLUS_F64_WORDS];
+} ZerogPdPlusF64;
 
 // A model (URDF kinematics, parameters, gravity) and its scratch workspace, in `f64`.
 typedef struct ZerogModelF64 {
@@ -219,21 +230,13 @@ typedef struct ZerogReferenceF64 {
   double b[ZEROG_DOF][ZEROG_FOURIER_HARMONICS];
 } ZerogReferenceF64;
 
-// Cascaded PD+ gains.
-typedef struct ZerogCascadeGainsF64 {
-  // Outer `K_p` [1/s], finite, `>= 0`.
-  double position_kp[ZEROG_DOF];
-  // Outer `K_d` (on ė), finite, `>= 0`.
-  double position_kd[ZEROG_DOF];
-  // Inner `K_P*` [N m s/rad], finite, `>= 0`.
-  double velocity_kp[ZEROG_DOF];
-  // Inner `K_D*` [N m s²/rad], finite, `>= 0`.
-  double velocity_kd[ZEROG_DOF];
-  // Time constant of the inner derivative's filter, in seconds, finite, `>= 0`.
-  double derivative_filter_time;
-  // One of `ZEROG_VELOCITY_FEEDFORWARD_*`.
-  uint32_t velocity_feedforward;
-} ZerogCascadeGainsF64;
+// PD+ gains.
+typedef struct ZerogPdPlusGainsF64 {
+  // `K_P` [N m/rad], finite, `>= 0`.
+  double kp[ZEROG_DOF];
+  // `K_D` [N m s/rad], finite, `>= 0`.
+  double kd[ZEROG_DOF];
+} ZerogPdPlusGainsF64;
 
 // The limits between the control law and the drives.
 typedef struct ZerogSafetyF64 {
@@ -257,10 +260,10 @@ typedef struct ZerogStepReport {
   uint32_t fault_joint;
 } ZerogStepReport;
 
-// A cascaded PD+ controller, in `f32`.
-typedef struct ZerogCascadeF32 {
-  uint64_t _opaque[ZEROG_CASCADE_F32_WORDS];
-} ZerogCascadeF32;
+// A PD+ controller, in `f32`.
+typedef struct ZerogPdPlusF32 {
+  uint64_t _opaque[ZEROG_PD_PLUS_F32_WORDS];
+} ZerogPdPlusF32;
 
 // A model and its scratch workspace, in `f32`.
 typedef struct ZerogModelF32 {
@@ -288,21 +291,13 @@ typedef struct ZerogReferenceF32 {
   float b[ZEROG_DOF][ZEROG_FOURIER_HARMONICS];
 } ZerogReferenceF32;
 
-// Cascaded PD+ gains.
-typedef struct ZerogCascadeGainsF32 {
-  // Outer `K_p` [1/s], finite, `>= 0`.
-  float position_kp[ZEROG_DOF];
-  // Outer `K_d` (on ė), finite, `>= 0`.
-  float position_kd[ZEROG_DOF];
-  // Inner `K_P*` [N m s/rad], finite, `>= 0`.
-  float velocity_kp[ZEROG_DOF];
-  // Inner `K_D*` [N m s²/rad], finite, `>= 0`.
-  float velocity_kd[ZEROG_DOF];
-  // Time constant of the inner derivative's filter, in seconds, finite, `>= 0`.
-  float derivative_filter_time;
-  // One of `ZEROG_VELOCITY_FEEDFORWARD_*`.
-  uint32_t velocity_feedforward;
-} ZerogCascadeGainsF32;
+// PD+ gains.
+typedef struct ZerogPdPlusGainsF32 {
+  // `K_P` [N m/rad], finite, `>= 0`.
+  float kp[ZEROG_DOF];
+  // `K_D` [N m s/rad], finite, `>= 0`.
+  float kd[ZEROG_DOF];
+} ZerogPdPlusGainsF32;
 
 // The limits between the control law and the drives.
 typedef struct ZerogSafetyF32 {
@@ -314,58 +309,6 @@ typedef struct ZerogSafetyF32 {
   // One of `ZEROG_FAULT_TORQUE_*`.
   uint32_t fault_torque;
 } ZerogSafetyF32;
-
-// A computed-torque controller, in `f64`.
-typedef struct ZerogComputedTorqueF64 {
-  uint64_t _opaque[ZEROG_COMPUTED_TORQUE_F64_WORDS];
-} ZerogComputedTorqueF64;
-
-// Computed-torque gains, in acceleration units.
-typedef struct ZerogComputedTorqueGainsF64 {
-  // `K_P` [1/s²], finite, `>= 0`.
-  double kp[ZEROG_DOF];
-  // `K_D` [1/s], finite, `>= 0`.
-  double kd[ZEROG_DOF];
-} ZerogComputedTorqueGainsF64;
-
-// A computed-torque controller, in `f32`.
-typedef struct ZerogComputedTorqueF32 {
-  uint64_t _opaque[ZEROG_COMPUTED_TORQUE_F32_WORDS];
-} ZerogComputedTorqueF32;
-
-// Computed-torque gains, in acceleration units.
-typedef struct ZerogComputedTorqueGainsF32 {
-  // `K_P` [1/s²], finite, `>= 0`.
-  float kp[ZEROG_DOF];
-  // `K_D` [1/s], finite, `>= 0`.
-  float kd[ZEROG_DOF];
-} ZerogComputedTorqueGainsF32;
-
-// A PD+ controller, in `f64`.
-typedef struct ZerogPdPlusF64 {
-  uint64_t _opaque[ZEROG_PD_PLUS_F64_WORDS];
-} ZerogPdPlusF64;
-
-// PD+ gains.
-typedef struct ZerogPdPlusGainsF64 {
-  // `K_P` [N m/rad], finite, `>= 0`.
-  double kp[ZEROG_DOF];
-  // `K_D` [N m s/rad], finite, `>= 0`.
-  double kd[ZEROG_DOF];
-} ZerogPdPlusGainsF64;
-
-// A PD+ controller, in `f32`.
-typedef struct ZerogPdPlusF32 {
-  uint64_t _opaque[ZEROG_PD_PLUS_F32_WORDS];
-} ZerogPdPlusF32;
-
-// PD+ gains.
-typedef struct ZerogPdPlusGainsF32 {
-  // `K_P` [N m/rad], finite, `>= 0`.
-  float kp[ZEROG_DOF];
-  // `K_D` [N m s/rad], finite, `>= 0`.
-  float kd[ZEROG_DOF];
-} ZerogPdPlusGainsF32;
 
 // A variable-structure controller, in `f64`.
 typedef struct ZerogVsF64 {
@@ -403,9 +346,351 @@ typedef struct ZerogVsGainsF32 {
   float boundary_layer[ZEROG_DOF];
 } ZerogVsGainsF32;
 
+// A cascaded PD+ controller, in `f64`.
+typedef struct ZerogCascadeF64 {
+  uint64_t _opaque[ZEROG_CASCADE_F64_WORDS];
+} ZerogCascadeF64;
+
+// Cascaded PD+ gains.
+typedef struct ZerogCascadeGainsF64 {
+  // Outer `K_p` [1/s], finite, `>= 0`.
+  double position_kp[ZEROG_DOF];
+  // Outer `K_d` (on ė), finite, `>= 0`.
+  double position_kd[ZEROG_DOF];
+  // Inner `K_P*` [N m s/rad], finite, `>= 0`.
+  double velocity_kp[ZEROG_DOF];
+  // Inner `K_D*` [N m s²/rad], finite, `>= 0`.
+  double velocity_kd[ZEROG_DOF];
+  // Time constant of the inner derivative's filter, in seconds, finite, `>= 0`.
+  double derivative_filter_time;
+  // One of `ZEROG_VELOCITY_FEEDFORWARD_*`.
+  uint32_t velocity_feedforward;
+} ZerogCascadeGainsF64;
+
+// A cascaded PD+ controller, in `f32`.
+typedef struct ZerogCascadeF32 {
+  uint64_t _opaque[ZEROG_CASCADE_F32_WORDS];
+} ZerogCascadeF32;
+
+// Cascaded PD+ gains.
+typedef struct ZerogCascadeGainsF32 {
+  // Outer `K_p` [1/s], finite, `>= 0`.
+  float position_kp[ZEROG_DOF];
+  // Outer `K_d` (on ė), finite, `>= 0`.
+  float position_kd[ZEROG_DOF];
+  // Inner `K_P*` [N m s/rad], finite, `>= 0`.
+  float velocity_kp[ZEROG_DOF];
+  // Inner `K_D*` [N m s²/rad], finite, `>= 0`.
+  float velocity_kd[ZEROG_DOF];
+  // Time constant of the inner derivative's filter, in seconds, finite, `>= 0`.
+  float derivative_filter_time;
+  // One of `ZEROG_VELOCITY_FEEDFORWARD_*`.
+  uint32_t velocity_feedforward;
+} ZerogCascadeGainsF32;
+
+// A computed-torque controller, in `f64`.
+typedef struct ZerogComputedTorqueF64 {
+  uint64_t _opaque[ZEROG_COMPUTED_TORQUE_F64_WORDS];
+} ZerogComputedTorqueF64;
+
+// Computed-torque gains, in acceleration units.
+typedef struct ZerogComputedTorqueGainsF64 {
+  // `K_P` [1/s²], finite, `>= 0`.
+  double kp[ZEROG_DOF];
+  // `K_D` [1/s], finite, `>= 0`.
+  double kd[ZEROG_DOF];
+} ZerogComputedTorqueGainsF64;
+
+// A computed-torque controller, in `f32`.
+typedef struct ZerogComputedTorqueF32 {
+  uint64_t _opaque[ZEROG_COMPUTED_TORQUE_F32_WORDS];
+} ZerogComputedTorqueF32;
+
+// Computed-torque gains, in acceleration units.
+typedef struct ZerogComputedTorqueGainsF32 {
+  // `K_P` [1/s²], finite, `>= 0`.
+  float kp[ZEROG_DOF];
+  // `K_D` [1/s], finite, `>= 0`.
+  float kd[ZEROG_DOF];
+} ZerogComputedTorqueGainsF32;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
+
+// `ZEROG_DOF` as the library was built: firmware can check at startup that it links the
+// library its header describes.
+uint32_t zerog_dof(void);
+
+// Initialises `controller` as a PD+ controller: a copy of `model` (which may be
+// discarded afterwards) in `gravity_mode` (`ZEROG_GRAVITY_MODE_GROUND`: gravity compensation,
+// eq. 20; `ZEROG_GRAVITY_MODE_SPACE`: gravity term removed, eq. 37), tracking `reference` from
+// time 0 with `gains`, behind the limits of `safety`. `ZEROG_STATUS_INVALID_CONFIG` or
+// `ZEROG_STATUS_UNKNOWN_ENUM_VALUE` name a bad field; a failed init leaves `controller`
+// uninitialised.
+//
+// # Safety
+// `controller` is null or points to a `ZerogPdPlusF64` that is zeroed or was passed to an `_init`, and
+// no other call uses it meanwhile; every other pointer is null or points to memory of its
+// documented size (`ZEROG_DOF` values for an array), writable for an output.
+ZerogStatus zerog_pd_plus_f64_init(struct ZerogPdPlusF64 *controller,
+                                   const struct ZerogModelF64 *model,
+                                   uint32_t gravity_mode,
+                                   const struct ZerogReferenceF64 *reference,
+                                   const struct ZerogPdPlusGainsF64 *gains,
+                                   const struct ZerogSafetyF64 *safety);
+
+// As [`zerog_pd_plus_f64_init`], without a model object: the controller's model is the generated
+// kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
+// [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
+// `controller`'s own storage, which the controller then overwrites with its copy of it. The same
+// controller as `zerog_model_f64_init_parameters` followed by `zerog_pd_plus_f64_init`, for a
+// firmware that needs the model only to make the controller: it needs no `ZerogModelF64` storage,
+// and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_init`].
+ZerogStatus zerog_pd_plus_f64_init_parameters(struct ZerogPdPlusF64 *controller,
+                                              const double *parameters,
+                                              const double *gravity,
+                                              uint32_t gravity_mode,
+                                              const struct ZerogReferenceF64 *reference,
+                                              const struct ZerogPdPlusGainsF64 *gains,
+                                              const struct ZerogSafetyF64 *safety);
+
+// One servo step. `period` (seconds) is the measured time since the previous step, `q` and
+// `qd` the measured joint positions and velocities. Writes `ZEROG_DOF` torques to `torque`
+// (which may alias an input) and, if `report` is not null, the report. Returns `OK` or
+// `LIMITED` with the law's (clipped) torque, a `FAULT_*` status with the fault torque (the
+// fault latches until reset), or a refusal (`>= 16`) having written nothing. Never panics;
+// the same instruction count for every finite input.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_init`].
+ZerogStatus zerog_pd_plus_f64_step(struct ZerogPdPlusF64 *controller,
+                                   double period,
+                                   const double *q,
+                                   const double *qd,
+                                   double *torque,
+                                   struct ZerogStepReport *report);
+
+// Clears a latched fault, the law's filter state and the rate limiter's memory (the next
+// torque is not rate-limited). The clock keeps its time: the next step samples the reference
+// there again.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_init`].
+ZerogStatus zerog_pd_plus_f64_reset(struct ZerogPdPlusF64 *controller);
+
+// Moves the controller's clock: the next step samples the reference at `time` (seconds)
+// (finite, else `ZEROG_STATUS_INVALID_CONFIG`).
+//
+// # Safety
+// As [`zerog_pd_plus_f64_init`].
+ZerogStatus zerog_pd_plus_f64_set_time(struct ZerogPdPlusF64 *controller,
+                                       double time);
+
+// For a `ZEROG_REFERENCE_KIND_EXTERNAL` reference: the desired position, velocity and
+// acceleration the next steps track (`ZEROG_DOF` finite values each, else
+// `ZEROG_STATUS_INVALID_CONFIG`); `ZEROG_STATUS_NOT_EXTERNAL_REFERENCE` for another kind.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_init`].
+ZerogStatus zerog_pd_plus_f64_set_desired(struct ZerogPdPlusF64 *controller,
+                                          const double *q,
+                                          const double *qd,
+                                          const double *qdd);
+
+// As [`zerog_pd_plus_f64_init`], in `f32`.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_init`], with `ZerogPdPlusF32` and `float`.
+ZerogStatus zerog_pd_plus_f32_init(struct ZerogPdPlusF32 *controller,
+                                   const struct ZerogModelF32 *model,
+                                   uint32_t gravity_mode,
+                                   const struct ZerogReferenceF32 *reference,
+                                   const struct ZerogPdPlusGainsF32 *gains,
+                                   const struct ZerogSafetyF32 *safety);
+
+// As [`zerog_pd_plus_f64_init_parameters`], in `f32`.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_init_parameters`], with `ZerogPdPlusF32` and `float`.
+ZerogStatus zerog_pd_plus_f32_init_parameters(struct ZerogPdPlusF32 *controller,
+                                              const float *parameters,
+                                              const float *gravity,
+                                              uint32_t gravity_mode,
+                                              const struct ZerogReferenceF32 *reference,
+                                              const struct ZerogPdPlusGainsF32 *gains,
+                                              const struct ZerogSafetyF32 *safety);
+
+// As [`zerog_pd_plus_f64_step`], in `f32`.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_step`], with `ZerogPdPlusF32` and `float`.
+ZerogStatus zerog_pd_plus_f32_step(struct ZerogPdPlusF32 *controller,
+                                   float period,
+                                   const float *q,
+                                   const float *qd,
+                                   float *torque,
+                                   struct ZerogStepReport *report);
+
+// As [`zerog_pd_plus_f64_reset`], in `f32`.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_reset`], with `ZerogPdPlusF32` and `float`.
+ZerogStatus zerog_pd_plus_f32_reset(struct ZerogPdPlusF32 *controller);
+
+// As [`zerog_pd_plus_f64_set_time`], in `f32`.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_set_time`], with `ZerogPdPlusF32` and `float`.
+ZerogStatus zerog_pd_plus_f32_set_time(struct ZerogPdPlusF32 *controller,
+                                       float time);
+
+// As [`zerog_pd_plus_f64_set_desired`], in `f32`.
+//
+// # Safety
+// As [`zerog_pd_plus_f64_set_desired`], with `ZerogPdPlusF32` and `float`.
+ZerogStatus zerog_pd_plus_f32_set_desired(struct ZerogPdPlusF32 *controller,
+                                          const float *q,
+                                          const float *qd,
+                                          const float *qdd);
+
+// Initialises `controller` as a variable-structure controller: a copy of `model` (which may be
+// discarded afterwards) in `gravity_mode` (`ZEROG_GRAVITY_MODE_GROUND`: gravity compensation,
+// eq. 20; `ZEROG_GRAVITY_MODE_SPACE`: gravity term removed, eq. 37), tracking `reference` from
+// time 0 with `gains`, behind the limits of `safety`. `ZEROG_STATUS_INVALID_CONFIG` or
+// `ZEROG_STATUS_UNKNOWN_ENUM_VALUE` name a bad field; a failed init leaves `controller`
+// uninitialised.
+//
+// # Safety
+// `controller` is null or points to a `ZerogVsF64` that is zeroed or was passed to an `_init`, and
+// no other call uses it meanwhile; every other pointer is null or points to memory of its
+// documented size (`ZEROG_DOF` values for an array), writable for an output.
+ZerogStatus zerog_vs_f64_init(struct ZerogVsF64 *controller,
+                              const struct ZerogModelF64 *model,
+                              uint32_t gravity_mode,
+                              const struct ZerogReferenceF64 *reference,
+                              const struct ZerogVsGainsF64 *gains,
+                              const struct ZerogSafetyF64 *safety);
+
+// As [`zerog_vs_f64_init`], without a model object: the controller's model is the generated
+// kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
+// [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
+// `controller`'s own storage, which the controller then overwrites with its copy of it. The same
+// controller as `zerog_model_f64_init_parameters` followed by `zerog_vs_f64_init`, for a
+// firmware that needs the model only to make the controller: it needs no `ZerogModelF64` storage,
+// and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
+//
+// # Safety
+// As [`zerog_vs_f64_init`].
+ZerogStatus zerog_vs_f64_init_parameters(struct ZerogVsF64 *controller,
+                                         const double *parameters,
+                                         const double *gravity,
+                                         uint32_t gravity_mode,
+                                         const struct ZerogReferenceF64 *reference,
+                                         const struct ZerogVsGainsF64 *gains,
+                                         const struct ZerogSafetyF64 *safety);
+
+// One servo step. `period` (seconds) is the measured time since the previous step, `q` and
+// `qd` the measured joint positions and velocities. Writes `ZEROG_DOF` torques to `torque`
+// (which may alias an input) and, if `report` is not null, the report. Returns `OK` or
+// `LIMITED` with the law's (clipped) torque, a `FAULT_*` status with the fault torque (the
+// fault latches until reset), or a refusal (`>= 16`) having written nothing. Never panics;
+// the same instruction count for every finite input.
+//
+// # Safety
+// As [`zerog_vs_f64_init`].
+ZerogStatus zerog_vs_f64_step(struct ZerogVsF64 *controller,
+                              double period,
+                              const double *q,
+                              const double *qd,
+                              double *torque,
+                              struct ZerogStepReport *report);
+
+// Clears a latched fault, the law's filter state and the rate limiter's memory (the next
+// torque is not rate-limited). The clock keeps its time: the next step samples the reference
+// there again.
+//
+// # Safety
+// As [`zerog_vs_f64_init`].
+ZerogStatus zerog_vs_f64_reset(struct ZerogVsF64 *controller);
+
+// Moves the controller's clock: the next step samples the reference at `time` (seconds)
+// (finite, else `ZEROG_STATUS_INVALID_CONFIG`).
+//
+// # Safety
+// As [`zerog_vs_f64_init`].
+ZerogStatus zerog_vs_f64_set_time(struct ZerogVsF64 *controller,
+                                  double time);
+
+// For a `ZEROG_REFERENCE_KIND_EXTERNAL` reference: the desired position, velocity and
+// acceleration the next steps track (`ZEROG_DOF` finite values each, else
+// `ZEROG_STATUS_INVALID_CONFIG`); `ZEROG_STATUS_NOT_EXTERNAL_REFERENCE` for another kind.
+//
+// # Safety
+// As [`zerog_vs_f64_init`].
+ZerogStatus zerog_vs_f64_set_desired(struct ZerogVsF64 *controller,
+                                     const double *q,
+                                     const double *qd,
+                                     const double *qdd);
+
+// As [`zerog_vs_f64_init`], in `f32`.
+//
+// # Safety
+// As [`zerog_vs_f64_init`], with `ZerogVsF32` and `float`.
+ZerogStatus zerog_vs_f32_init(struct ZerogVsF32 *controller,
+                              const struct ZerogModelF32 *model,
+                              uint32_t gravity_mode,
+                              const struct ZerogReferenceF32 *reference,
+                              const struct ZerogVsGainsF32 *gains,
+                              const struct ZerogSafetyF32 *safety);
+
+// As [`zerog_vs_f64_init_parameters`], in `f32`.
+//
+// # Safety
+// As [`zerog_vs_f64_init_parameters`], with `ZerogVsF32` and `float`.
+ZerogStatus zerog_vs_f32_init_parameters(struct ZerogVsF32 *controller,
+                                         const float *parameters,
+                                         const float *gravity,
+                                         uint32_t gravity_mode,
+                                         const struct ZerogReferenceF32 *reference,
+                                         const struct ZerogVsGainsF32 *gains,
+                                         const struct ZerogSafetyF32 *safety);
+
+// As [`zerog_vs_f64_step`], in `f32`.
+//
+// # Safety
+// As [`zerog_vs_f64_step`], with `ZerogVsF32` and `float`.
+ZerogStatus zerog_vs_f32_step(struct ZerogVsF32 *controller,
+                              float period,
+                              const float *q,
+                              const float *qd,
+                              float *torque,
+                              struct ZerogStepReport *report);
+
+// As [`zerog_vs_f64_reset`], in `f32`.
+//
+// # Safety
+// As [`zerog_vs_f64_reset`], with `ZerogVsF32` and `float`.
+ZerogStatus zerog_vs_f32_reset(struct ZerogVsF32 *controller);
+
+// As [`zerog_vs_f64_set_time`], in `f32`.
+//
+// # Safety
+// As [`zerog_vs_f64_set_time`], with `ZerogVsF32` and `float`.
+ZerogStatus zerog_vs_f32_set_time(struct ZerogVsF32 *controller,
+                                  float time);
+
+// As [`zerog_vs_f64_set_desired`], in `f32`.
+//
+// # Safety
+// As [`zerog_vs_f64_set_desired`], with `ZerogVsF32` and `float`.
+ZerogStatus zerog_vs_f32_set_desired(struct ZerogVsF32 *controller,
+                                     const float *q,
+                                     const float *qd,
+                                     const float *qdd);
 
 // Initialises `controller` as a cascaded PD+ controller: a copy of `model` (which may be
 // discarded afterwards) in `gravity_mode` (`ZEROG_GRAVITY_MODE_GROUND`: gravity compensation,
@@ -434,8 +719,7 @@ ZerogStatus zerog_cascade_f64_init(struct ZerogCascadeF64 *controller,
 // and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
 //
 // # Safety
-// As [`zerog_cascade_f64_init`]; `parameters` and `gravity` are null or point to that many
-// readable values.
+// As [`zerog_cascade_f64_init`].
 ZerogStatus zerog_cascade_f64_init_parameters(struct ZerogCascadeF64 *controller,
                                               const double *parameters,
                                               const double *gravity,
@@ -452,9 +736,7 @@ ZerogStatus zerog_cascade_f64_init_parameters(struct ZerogCascadeF64 *controller
 // the same instruction count for every finite input.
 //
 // # Safety
-// `controller` is null or points to a `ZerogCascadeF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
+// As [`zerog_cascade_f64_init`].
 ZerogStatus zerog_cascade_f64_step(struct ZerogCascadeF64 *controller,
                                    double period,
                                    const double *q,
@@ -467,18 +749,14 @@ ZerogStatus zerog_cascade_f64_step(struct ZerogCascadeF64 *controller,
 // there again.
 //
 // # Safety
-// `controller` is null or points to a `ZerogCascadeF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
+// As [`zerog_cascade_f64_init`].
 ZerogStatus zerog_cascade_f64_reset(struct ZerogCascadeF64 *controller);
 
 // Moves the controller's clock: the next step samples the reference at `time` (seconds)
 // (finite, else `ZEROG_STATUS_INVALID_CONFIG`).
 //
 // # Safety
-// `controller` is null or points to a `ZerogCascadeF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
+// As [`zerog_cascade_f64_init`].
 ZerogStatus zerog_cascade_f64_set_time(struct ZerogCascadeF64 *controller,
                                        double time);
 
@@ -487,9 +765,7 @@ ZerogStatus zerog_cascade_f64_set_time(struct ZerogCascadeF64 *controller,
 // `ZEROG_STATUS_INVALID_CONFIG`); `ZEROG_STATUS_NOT_EXTERNAL_REFERENCE` for another kind.
 //
 // # Safety
-// `controller` is null or points to a `ZerogCascadeF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
+// As [`zerog_cascade_f64_init`].
 ZerogStatus zerog_cascade_f64_set_desired(struct ZerogCascadeF64 *controller,
                                           const double *q,
                                           const double *qd,
@@ -569,18 +845,16 @@ ZerogStatus zerog_computed_torque_f64_init(struct ZerogComputedTorqueF64 *contro
                                            const struct ZerogComputedTorqueGainsF64 *gains,
                                            const struct ZerogSafetyF64 *safety);
 
-// As [`zerog_computed_torque_f64_init`], without a model object: the controller's model is the
-// generated kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
+// As [`zerog_computed_torque_f64_init`], without a model object: the controller's model is the generated
+// kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
 // [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
 // `controller`'s own storage, which the controller then overwrites with its copy of it. The same
-// controller as `zerog_model_f64_init_parameters` followed by `zerog_computed_torque_f64_init`,
-// for a firmware that needs the model only to make the controller: it needs no `ZerogModelF64`
-// storage, and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters`
-// reports it.
+// controller as `zerog_model_f64_init_parameters` followed by `zerog_computed_torque_f64_init`, for a
+// firmware that needs the model only to make the controller: it needs no `ZerogModelF64` storage,
+// and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
 //
 // # Safety
-// As [`zerog_computed_torque_f64_init`]; `parameters` and `gravity` are null or point to that many
-// readable values.
+// As [`zerog_computed_torque_f64_init`].
 ZerogStatus zerog_computed_torque_f64_init_parameters(struct ZerogComputedTorqueF64 *controller,
                                                       const double *parameters,
                                                       const double *gravity,
@@ -597,9 +871,7 @@ ZerogStatus zerog_computed_torque_f64_init_parameters(struct ZerogComputedTorque
 // the same instruction count for every finite input.
 //
 // # Safety
-// `controller` is null or points to a `ZerogComputedTorqueF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
+// As [`zerog_computed_torque_f64_init`].
 ZerogStatus zerog_computed_torque_f64_step(struct ZerogComputedTorqueF64 *controller,
                                            double period,
                                            const double *q,
@@ -612,18 +884,14 @@ ZerogStatus zerog_computed_torque_f64_step(struct ZerogComputedTorqueF64 *contro
 // there again.
 //
 // # Safety
-// `controller` is null or points to a `ZerogComputedTorqueF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
+// As [`zerog_computed_torque_f64_init`].
 ZerogStatus zerog_computed_torque_f64_reset(struct ZerogComputedTorqueF64 *controller);
 
 // Moves the controller's clock: the next step samples the reference at `time` (seconds)
 // (finite, else `ZEROG_STATUS_INVALID_CONFIG`).
 //
 // # Safety
-// `controller` is null or points to a `ZerogComputedTorqueF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
+// As [`zerog_computed_torque_f64_init`].
 ZerogStatus zerog_computed_torque_f64_set_time(struct ZerogComputedTorqueF64 *controller,
                                                double time);
 
@@ -632,9 +900,7 @@ ZerogStatus zerog_computed_torque_f64_set_time(struct ZerogComputedTorqueF64 *co
 // `ZEROG_STATUS_INVALID_CONFIG`); `ZEROG_STATUS_NOT_EXTERNAL_REFERENCE` for another kind.
 //
 // # Safety
-// `controller` is null or points to a `ZerogComputedTorqueF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
+// As [`zerog_computed_torque_f64_init`].
 ZerogStatus zerog_computed_torque_f64_set_desired(struct ZerogComputedTorqueF64 *controller,
                                                   const double *q,
                                                   const double *qd,
@@ -695,10 +961,6 @@ ZerogStatus zerog_computed_torque_f32_set_desired(struct ZerogComputedTorqueF32 
                                                   const float *q,
                                                   const float *qd,
                                                   const float *qdd);
-
-// `ZEROG_DOF` as the library was built: firmware can check at startup that it links the
-// library its header describes.
-uint32_t zerog_dof(void);
 
 // Initialises `model` with the model generated from the URDF at build time (its masses,
 // inertias, limits and gravity; armature and friction as the URDF gives them, usually zero).
@@ -774,297 +1036,9 @@ ZerogStatus zerog_model_f32_gravity_torque(struct ZerogModelF32 *model,
                                            const float *q,
                                            float *torque);
 
-// Initialises `controller` as a PD+ controller: a copy of `model` (which may be
-// discarded afterwards) in `gravity_mode` (`ZEROG_GRAVITY_MODE_GROUND`: gravity compensation,
-// eq. 20; `ZEROG_GRAVITY_MODE_SPACE`: gravity term removed, eq. 37), tracking `reference` from
-// time 0 with `gains`, behind the limits of `safety`. `ZEROG_STATUS_INVALID_CONFIG` or
-// `ZEROG_STATUS_UNKNOWN_ENUM_VALUE` name a bad field; a failed init leaves `controller`
-// uninitialised.
-//
-// # Safety
-// `controller` is null or points to a `ZerogPdPlusF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_pd_plus_f64_init(struct ZerogPdPlusF64 *controller,
-                                   const struct ZerogModelF64 *model,
-                                   uint32_t gravity_mode,
-                                   const struct ZerogReferenceF64 *reference,
-                                   const struct ZerogPdPlusGainsF64 *gains,
-                                   const struct ZerogSafetyF64 *safety);
-
-// As [`zerog_pd_plus_f64_init`], without a model object: the controller's model is the generated
-// kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
-// [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
-// `controller`'s own storage, which the controller then overwrites with its copy of it. The same
-// controller as `zerog_model_f64_init_parameters` followed by `zerog_pd_plus_f64_init`, for a
-// firmware that needs the model only to make the controller: it needs no `ZerogModelF64` storage,
-// and so not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
-//
-// # Safety
-// As [`zerog_pd_plus_f64_init`]; `parameters` and `gravity` are null or point to that many
-// readable values.
-ZerogStatus zerog_pd_plus_f64_init_parameters(struct ZerogPdPlusF64 *controller,
-                                              const double *parameters,
-                                              const double *gravity,
-                                              uint32_t gravity_mode,
-                                              const struct ZerogReferenceF64 *reference,
-                                              const struct ZerogPdPlusGainsF64 *gains,
-                                              const struct ZerogSafetyF64 *safety);
-
-// One servo step. `period` (seconds) is the measured time since the previous step, `q` and
-// `qd` the measured joint positions and velocities. Writes `ZEROG_DOF` torques to `torque`
-// (which may alias an input) and, if `report` is not null, the report. Returns `OK` or
-// `LIMITED` with the law's (clipped) torque, a `FAULT_*` status with the fault torque (the
-// fault latches until reset), or a refusal (`>= 16`) having written nothing. Never panics;
-// the same instruction count for every finite input.
-//
-// # Safety
-// `controller` is null or points to a `ZerogPdPlusF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_pd_plus_f64_step(struct ZerogPdPlusF64 *controller,
-                                   double period,
-                                   const double *q,
-                                   const double *qd,
-                                   double *torque,
-                                   struct ZerogStepReport *report);
-
-// Clears a latched fault, the law's filter state and the rate limiter's memory (the next
-// torque is not rate-limited). The clock keeps its time: the next step samples the reference
-// there again.
-//
-// # Safety
-// `controller` is null or points to a `ZerogPdPlusF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_pd_plus_f64_reset(struct ZerogPdPlusF64 *controller);
-
-// Moves the controller's clock: the next step samples the reference at `time` (seconds)
-// (finite, else `ZEROG_STATUS_INVALID_CONFIG`).
-//
-// # Safety
-// `controller` is null or points to a `ZerogPdPlusF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_pd_plus_f64_set_time(struct ZerogPdPlusF64 *controller,
-                                       double time);
-
-// For a `ZEROG_REFERENCE_KIND_EXTERNAL` reference: the desired position, velocity and
-// acceleration the next steps track (`ZEROG_DOF` finite values each, else
-// `ZEROG_STATUS_INVALID_CONFIG`); `ZEROG_STATUS_NOT_EXTERNAL_REFERENCE` for another kind.
-//
-// # Safety
-// `controller` is null or points to a `ZerogPdPlusF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_pd_plus_f64_set_desired(struct ZerogPdPlusF64 *controller,
-                                          const double *q,
-                                          const double *qd,
-                                          const double *qdd);
-
-// As [`zerog_pd_plus_f64_init`], in `f32`.
-//
-// # Safety
-// As [`zerog_pd_plus_f64_init`], with `ZerogPdPlusF32` and `float`.
-ZerogStatus zerog_pd_plus_f32_init(struct ZerogPdPlusF32 *controller,
-                                   const struct ZerogModelF32 *model,
-                                   uint32_t gravity_mode,
-                                   const struct ZerogReferenceF32 *reference,
-                                   const struct ZerogPdPlusGainsF32 *gains,
-                                   const struct ZerogSafetyF32 *safety);
-
-// As [`zerog_pd_plus_f64_init_parameters`], in `f32`.
-//
-// # Safety
-// As [`zerog_pd_plus_f64_init_parameters`], with `ZerogPdPlusF32` and `float`.
-ZerogStatus zerog_pd_plus_f32_init_parameters(struct ZerogPdPlusF32 *controller,
-                                              const float *parameters,
-                                              const float *gravity,
-                                              uint32_t gravity_mode,
-                                              const struct ZerogReferenceF32 *reference,
-                                              const struct ZerogPdPlusGainsF32 *gains,
-                                              const struct ZerogSafetyF32 *safety);
-
-// As [`zerog_pd_plus_f64_step`], in `f32`.
-//
-// # Safety
-// As [`zerog_pd_plus_f64_step`], with `ZerogPdPlusF32` and `float`.
-ZerogStatus zerog_pd_plus_f32_step(struct ZerogPdPlusF32 *controller,
-                                   float period,
-                                   const float *q,
-                                   const float *qd,
-                                   float *torque,
-                                   struct ZerogStepReport *report);
-
-// As [`zerog_pd_plus_f64_reset`], in `f32`.
-//
-// # Safety
-// As [`zerog_pd_plus_f64_reset`], with `ZerogPdPlusF32` and `float`.
-ZerogStatus zerog_pd_plus_f32_reset(struct ZerogPdPlusF32 *controller);
-
-// As [`zerog_pd_plus_f64_set_time`], in `f32`.
-//
-// # Safety
-// As [`zerog_pd_plus_f64_set_time`], with `ZerogPdPlusF32` and `float`.
-ZerogStatus zerog_pd_plus_f32_set_time(struct ZerogPdPlusF32 *controller,
-                                       float time);
-
-// As [`zerog_pd_plus_f64_set_desired`], in `f32`.
-//
-// # Safety
-// As [`zerog_pd_plus_f64_set_desired`], with `ZerogPdPlusF32` and `float`.
-ZerogStatus zerog_pd_plus_f32_set_desired(struct ZerogPdPlusF32 *controller,
-                                          const float *q,
-                                          const float *qd,
-                                          const float *qdd);
-
 // A static, NUL-terminated English description of `status` (any value; unknown values get
 // "unknown status"). Never null; the caller must not free it.
 const char *zerog_status_message(uint32_t status);
-
-// Initialises `controller` as a variable-structure controller: a copy of `model` (which may be
-// discarded afterwards) in `gravity_mode` (`ZEROG_GRAVITY_MODE_GROUND`: gravity compensation,
-// eq. 20; `ZEROG_GRAVITY_MODE_SPACE`: gravity term removed, eq. 37), tracking `reference` from
-// time 0 with `gains`, behind the limits of `safety`. `ZEROG_STATUS_INVALID_CONFIG` or
-// `ZEROG_STATUS_UNKNOWN_ENUM_VALUE` name a bad field; a failed init leaves `controller`
-// uninitialised.
-//
-// # Safety
-// `controller` is null or points to a `ZerogVsF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_vs_f64_init(struct ZerogVsF64 *controller,
-                              const struct ZerogModelF64 *model,
-                              uint32_t gravity_mode,
-                              const struct ZerogReferenceF64 *reference,
-                              const struct ZerogVsGainsF64 *gains,
-                              const struct ZerogSafetyF64 *safety);
-
-// As [`zerog_vs_f64_init`], without a model object: the controller's model is the generated
-// kinematics with `parameters` (`ZEROG_PARAMETERS_PER_LINK` per link, in the order of
-// [`zerog_model_f64_init_parameters`]) and `gravity` (3 values, in the base frame), built inside
-// `controller`'s own storage, which the controller then overwrites with its copy of it. The same
-// controller as `zerog_model_f64_init_parameters` followed by `zerog_vs_f64_init`, for a firmware
-// that needs the model only to make the controller: it needs no `ZerogModelF64` storage, and so
-// not its RAM. A model error is reported as `zerog_model_f64_init_parameters` reports it.
-//
-// # Safety
-// As [`zerog_vs_f64_init`]; `parameters` and `gravity` are null or point to that many readable
-// values.
-ZerogStatus zerog_vs_f64_init_parameters(struct ZerogVsF64 *controller,
-                                         const double *parameters,
-                                         const double *gravity,
-                                         uint32_t gravity_mode,
-                                         const struct ZerogReferenceF64 *reference,
-                                         const struct ZerogVsGainsF64 *gains,
-                                         const struct ZerogSafetyF64 *safety);
-
-// One servo step. `period` (seconds) is the measured time since the previous step, `q` and
-// `qd` the measured joint positions and velocities. Writes `ZEROG_DOF` torques to `torque`
-// (which may alias an input) and, if `report` is not null, the report. Returns `OK` or
-// `LIMITED` with the law's (clipped) torque, a `FAULT_*` status with the fault torque (the
-// fault latches until reset), or a refusal (`>= 16`) having written nothing. Never panics;
-// the same instruction count for every finite input.
-//
-// # Safety
-// `controller` is null or points to a `ZerogVsF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_vs_f64_step(struct ZerogVsF64 *controller,
-                              double period,
-                              const double *q,
-                              const double *qd,
-                              double *torque,
-                              struct ZerogStepReport *report);
-
-// Clears a latched fault, the law's filter state and the rate limiter's memory (the next
-// torque is not rate-limited). The clock keeps its time: the next step samples the reference
-// there again.
-//
-// # Safety
-// `controller` is null or points to a `ZerogVsF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_vs_f64_reset(struct ZerogVsF64 *controller);
-
-// Moves the controller's clock: the next step samples the reference at `time` (seconds)
-// (finite, else `ZEROG_STATUS_INVALID_CONFIG`).
-//
-// # Safety
-// `controller` is null or points to a `ZerogVsF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_vs_f64_set_time(struct ZerogVsF64 *controller,
-                                  double time);
-
-// For a `ZEROG_REFERENCE_KIND_EXTERNAL` reference: the desired position, velocity and
-// acceleration the next steps track (`ZEROG_DOF` finite values each, else
-// `ZEROG_STATUS_INVALID_CONFIG`); `ZEROG_STATUS_NOT_EXTERNAL_REFERENCE` for another kind.
-//
-// # Safety
-// `controller` is null or points to a `ZerogVsF64` that is zeroed or was passed to an `_init`, and
-// no other call uses it meanwhile; every other pointer is null or points to memory of its
-// documented size (`ZEROG_DOF` values for an array), writable for an output.
-ZerogStatus zerog_vs_f64_set_desired(struct ZerogVsF64 *controller,
-                                     const double *q,
-                                     const double *qd,
-                                     const double *qdd);
-
-// As [`zerog_vs_f64_init`], in `f32`.
-//
-// # Safety
-// As [`zerog_vs_f64_init`], with `ZerogVsF32` and `float`.
-ZerogStatus zerog_vs_f32_init(struct ZerogVsF32 *controller,
-                              const struct ZerogModelF32 *model,
-                              uint32_t gravity_mode,
-                              const struct ZerogReferenceF32 *reference,
-                              const struct ZerogVsGainsF32 *gains,
-                              const struct ZerogSafetyF32 *safety);
-
-// As [`zerog_vs_f64_init_parameters`], in `f32`.
-//
-// # Safety
-// As [`zerog_vs_f64_init_parameters`], with `ZerogVsF32` and `float`.
-ZerogStatus zerog_vs_f32_init_parameters(struct ZerogVsF32 *controller,
-                                         const float *parameters,
-                                         const float *gravity,
-                                         uint32_t gravity_mode,
-                                         const struct ZerogReferenceF32 *reference,
-                                         const struct ZerogVsGainsF32 *gains,
-                                         const struct ZerogSafetyF32 *safety);
-
-// As [`zerog_vs_f64_step`], in `f32`.
-//
-// # Safety
-// As [`zerog_vs_f64_step`], with `ZerogVsF32` and `float`.
-ZerogStatus zerog_vs_f32_step(struct ZerogVsF32 *controller,
-                              float period,
-                              const float *q,
-                              const float *qd,
-                              float *torque,
-                              struct ZerogStepReport *report);
-
-// As [`zerog_vs_f64_reset`], in `f32`.
-//
-// # Safety
-// As [`zerog_vs_f64_reset`], with `ZerogVsF32` and `float`.
-ZerogStatus zerog_vs_f32_reset(struct ZerogVsF32 *controller);
-
-// As [`zerog_vs_f64_set_time`], in `f32`.
-//
-// # Safety
-// As [`zerog_vs_f64_set_time`], with `ZerogVsF32` and `float`.
-ZerogStatus zerog_vs_f32_set_time(struct ZerogVsF32 *controller,
-                                  float time);
-
-// As [`zerog_vs_f64_set_desired`], in `f32`.
-//
-// # Safety
-// As [`zerog_vs_f64_set_desired`], with `ZerogVsF32` and `float`.
-ZerogStatus zerog_vs_f32_set_desired(struct ZerogVsF32 *controller,
-                                     const float *q,
-                                     const float *qd,
-                                     const float *qdd);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -1,6 +1,6 @@
-//! What the four controller kinds of the C ABI share: construction from the C descriptions,
-//! the checked step, reset, clock and external-reference calls. Each kind's file adds its gains
-//! and its `extern "C"` functions.
+//! What the controllers of the C ABI share: construction from the C descriptions, the checked
+//! step, reset, clock and external-reference calls, which each law's generated `extern "C"`
+//! functions call (see `crate::law`).
 
 use core::mem::MaybeUninit;
 
@@ -13,7 +13,7 @@ use crate::pointer::{check, read_config, read_vector, write_vector};
 use crate::reference::{AnyReference, ZerogReference};
 use crate::safety::ZerogSafety;
 use crate::status::{ZerogStatus, ZerogStepReport};
-use crate::storage::{Opaque, ResultSlot, Slot, value, value_mut};
+use crate::storage::{MEASURING, Opaque, ResultSlot, Slot, stale_sizes, value, value_mut};
 
 /// A controller of the C ABI: law `L` on the reference chosen at init.
 pub type FfiController<T, L, const N: usize = ZEROG_DOF> = Controller<T, N, AnyReference<T, N>, L>;
@@ -75,7 +75,7 @@ where
 /// As [`init`], on the generated kinematics with the `ZEROG_PARAMETERS_PER_LINK * ZEROG_DOF`
 /// `parameters` and `gravity`, without a model object: the model is built inside the
 /// controller's own storage (before the controller, which copies it, overwrites it), so a
-/// firmware needs no `ZerogModel*` storage for its init, 2.2 KB of RAM in `f32`.
+/// firmware needs no `ZerogModel*` storage (and so not its RAM) for its init.
 ///
 /// # Safety
 /// As [`init`]; `parameters` and `gravity` null or pointing to that many readable values.
@@ -97,7 +97,10 @@ where
     S: Opaque<Value = FfiController<T, L>>,
 {
     const {
-        assert!(size_of::<ResultSlot<Model<T, ZEROG_DOF>, ModelError>>() <= size_of::<S>());
+        assert!(
+            MEASURING || size_of::<ResultSlot<Model<T, ZEROG_DOF>, ModelError>>() <= size_of::<S>(),
+            stale_sizes!()
+        );
         assert!(align_of::<ResultSlot<Model<T, ZEROG_DOF>, ModelError>>() <= align_of::<S>());
     }
     let slot = match start(storage) {
@@ -132,7 +135,10 @@ where
 /// afterwards rather than left holding the old object).
 fn start<S: Opaque>(storage: *mut S) -> Result<*mut Slot<S::Value>, ZerogStatus> {
     const {
-        assert!(size_of::<Slot<S::Value>>() <= size_of::<S>());
+        assert!(
+            MEASURING || size_of::<Slot<S::Value>>() <= size_of::<S>(),
+            stale_sizes!()
+        );
         assert!(align_of::<Slot<S::Value>>() <= align_of::<S>());
     }
     check(storage)?;
@@ -163,9 +169,8 @@ fn finish<V>(slot: *mut Slot<V>, tag: u64, built: Result<(), ZerogStatus>) -> Ze
 /// # Safety
 /// `slot` from [`start`]; `model` points to a complete model that nothing writes until
 /// `Controller::new` returned; the other pointers as in [`init`].
-// Not inlined: in `init_parameters`, its frame (the controller's parts, 3.4 KB in `f32`) and
-// `model_into`'s (the model's, 2.1 KB) are then on the stack one after the other, not one on
-// top of the other.
+// Not inlined: in `init_parameters`, its frame (the controller's parts) and `model_into`'s (the
+// model's) are then on the stack one after the other, not one on top of the other.
 #[inline(never)]
 unsafe fn build<T, L, G>(
     slot: *mut Slot<FfiController<T, L>>,

@@ -3,7 +3,8 @@
 
 /// Joints of the model and of every controller: the length of every joint array of the API.
 /// Must equal the generated model's joint count (the build fails with a message if not); for
-/// another arm, change it here and regenerate `include/zerog.h`.
+/// another arm, change it here, rerun the generator of `src/generated_abi.rs` (the storage
+/// sizes depend on it) and regenerate `include/zerog.h`.
 pub const ZEROG_DOF: usize = 6;
 
 /// Harmonics of the Fourier reference (eq. 10): the second dimension of its coefficient arrays.

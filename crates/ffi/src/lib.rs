@@ -32,7 +32,12 @@ mod cascade;
 mod computed_torque;
 mod controller;
 mod dimensions;
+// Written by src/bin/generate, not by hand (and not reformatted: the freshness test compares it
+// with the generator's output).
+#[rustfmt::skip]
+mod generated_abi;
 mod generated_model;
+mod law;
 mod model;
 mod pd_plus;
 mod pointer;
@@ -46,10 +51,12 @@ pub use cascade::*;
 pub use computed_torque::*;
 pub use controller::{FfiController, ZerogGravityMode, gravity_mode};
 pub use dimensions::*;
+pub use generated_abi::*;
 pub use generated_model::{
     CHAIN, GENERATED_DOF, GRAVITY, JOINT_NAMES, ROBOT_NAME, URDF_SOURCE, generated_model,
     model_with_parameters,
 };
+pub use law::{FfiLaw, LAWS, LawDescription, LawEntry, MODEL_WORDS};
 pub use model::*;
 pub use pd_plus::*;
 pub use reference::*;

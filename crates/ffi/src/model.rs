@@ -8,12 +8,13 @@ use zerog_dynamics::nalgebra::Vector3;
 use zerog_dynamics::{Joint, Model, ModelError, Real, Workspace, gravity_torque, inverse_dynamics};
 
 use crate::dimensions::ZEROG_DOF;
+use crate::generated_abi::{ZerogModelF32, ZerogModelF64};
 use crate::generated_model::{
     generated_gravity, write_generated_joints, write_joints_with_parameters,
 };
 use crate::pointer::{check, read_vector, write_vector};
 use crate::status::{ZerogStatus, status_of};
-use crate::storage::{Opaque, ZerogModelF32, ZerogModelF64, initialise_from, value_mut};
+use crate::storage::{Opaque, initialise_from, value_mut};
 
 /// What a model storage holds.
 #[derive(Clone, Debug)]
@@ -51,7 +52,7 @@ impl<T: Real, const N: usize> FfiModel<T, N> {
 type ModelResult<T> = Result<Model<T, ZEROG_DOF>, ModelError>;
 
 /// Writes `Model::new(joints, gravity)` to `out`. Not inlined, so that the result's stack
-/// temporary (0.9 KB in `f32`) exists only while it runs, not while the caller builds the
+/// temporary exists only while it runs, not while the caller builds the
 /// joints (the compiler cannot return it straight into the caller's storage: it only does
 /// that into memory it knows to be writable, and a C caller's pointer is not).
 #[inline(never)]

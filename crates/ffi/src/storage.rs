@@ -1,99 +1,28 @@
 //! Caller-owned storage for the library's objects. C declares an object of one of the opaque
-//! types below (a `static`, or a local), whose size the header gives as a constant, and passes
+//! types of `src/generated_abi.rs` (a `static`, or a local), whose size the header gives as a constant, and passes
 //! its address; the library writes a tagged value into it. Nothing is allocated, and a step on
 //! storage that no `_init` filled (a zeroed `static`, say) is refused by the tag check.
 //!
-//! The word counts are `a + b · ZEROG_DOF`: fitted to the objects' sizes at 1 to 12 joints,
-//! plus 8 words and 2 words per joint of slack so that a field added to a controller does not
-//! break the build at once (a test checks the fit and the slack; a compile-time assertion
-//! catches an object that outgrew its storage).
+//! The sizes are measured, not chosen: `src/generated_abi.rs` holds the size of each value the
+//! storage holds (see `crate::law`), and a compile-time assertion in every init refuses storage
+//! that is too small for the value on the target (a stale generated file).
 
 use core::mem::MaybeUninit;
 
-use crate::dimensions::ZEROG_DOF;
 use crate::pointer::check;
 use crate::status::ZerogStatus;
 
-/// 64-bit words of a [`ZerogModelF64`].
-pub const ZEROG_MODEL_F64_WORDS: usize = 15 + 74 * ZEROG_DOF;
-/// 64-bit words of a [`ZerogModelF32`].
-pub const ZEROG_MODEL_F32_WORDS: usize = 14 + 38 * ZEROG_DOF;
-/// 64-bit words of a [`ZerogPdPlusF64`].
-pub const ZEROG_PD_PLUS_F64_WORDS: usize = 34 + 95 * ZEROG_DOF;
-/// 64-bit words of a [`ZerogPdPlusF32`].
-pub const ZEROG_PD_PLUS_F32_WORDS: usize = 21 + 49 * ZEROG_DOF;
-/// 64-bit words of a [`ZerogVsF64`].
-pub const ZEROG_VS_F64_WORDS: usize = 34 + 97 * ZEROG_DOF;
-/// 64-bit words of a [`ZerogVsF32`].
-pub const ZEROG_VS_F32_WORDS: usize = 21 + 50 * ZEROG_DOF;
-/// 64-bit words of a [`ZerogCascadeF64`].
-pub const ZEROG_CASCADE_F64_WORDS: usize = 37 + 99 * ZEROG_DOF;
-/// 64-bit words of a [`ZerogCascadeF32`].
-pub const ZEROG_CASCADE_F32_WORDS: usize = 23 + 51 * ZEROG_DOF;
-/// 64-bit words of a [`ZerogComputedTorqueF64`].
-pub const ZEROG_COMPUTED_TORQUE_F64_WORDS: usize = 34 + 95 * ZEROG_DOF;
-/// 64-bit words of a [`ZerogComputedTorqueF32`].
-pub const ZEROG_COMPUTED_TORQUE_F32_WORDS: usize = 21 + 49 * ZEROG_DOF;
+/// Built for the generator (feature `measure`): the storage sizes may be stale, and nothing
+/// initialises storage, so the size assertions are off.
+pub(crate) const MEASURING: bool = cfg!(feature = "measure");
 
-/// A model (URDF kinematics, parameters, gravity) and its scratch workspace, in `f64`.
-#[repr(C)]
-pub struct ZerogModelF64 {
-    _opaque: [u64; ZEROG_MODEL_F64_WORDS],
+/// What a failed size assertion says (a macro: a const panic's message must be a literal).
+macro_rules! stale_sizes {
+    () => {
+        "a storage type is smaller than the value it holds: src/generated_abi.rs is stale; run cargo run -p zerog-ffi --features measure --bin zerog-ffi-generate"
+    };
 }
-
-/// A model and its scratch workspace, in `f32`.
-#[repr(C)]
-pub struct ZerogModelF32 {
-    _opaque: [u64; ZEROG_MODEL_F32_WORDS],
-}
-
-/// A PD+ controller, in `f64`.
-#[repr(C)]
-pub struct ZerogPdPlusF64 {
-    _opaque: [u64; ZEROG_PD_PLUS_F64_WORDS],
-}
-
-/// A PD+ controller, in `f32`.
-#[repr(C)]
-pub struct ZerogPdPlusF32 {
-    _opaque: [u64; ZEROG_PD_PLUS_F32_WORDS],
-}
-
-/// A variable-structure controller, in `f64`.
-#[repr(C)]
-pub struct ZerogVsF64 {
-    _opaque: [u64; ZEROG_VS_F64_WORDS],
-}
-
-/// A variable-structure controller, in `f32`.
-#[repr(C)]
-pub struct ZerogVsF32 {
-    _opaque: [u64; ZEROG_VS_F32_WORDS],
-}
-
-/// A cascaded PD+ controller, in `f64`.
-#[repr(C)]
-pub struct ZerogCascadeF64 {
-    _opaque: [u64; ZEROG_CASCADE_F64_WORDS],
-}
-
-/// A cascaded PD+ controller, in `f32`.
-#[repr(C)]
-pub struct ZerogCascadeF32 {
-    _opaque: [u64; ZEROG_CASCADE_F32_WORDS],
-}
-
-/// A computed-torque controller, in `f64`.
-#[repr(C)]
-pub struct ZerogComputedTorqueF64 {
-    _opaque: [u64; ZEROG_COMPUTED_TORQUE_F64_WORDS],
-}
-
-/// A computed-torque controller, in `f32`.
-#[repr(C)]
-pub struct ZerogComputedTorqueF32 {
-    _opaque: [u64; ZEROG_COMPUTED_TORQUE_F32_WORDS],
-}
+pub(crate) use stale_sizes;
 
 /// An opaque storage type and the value it holds.
 pub(crate) trait Opaque {
@@ -124,19 +53,12 @@ pub(crate) struct ResultSlot<V, E> {
 }
 
 /// Builds a value into `storage` from a constructor that returns it (or its first part) in a
-/// `Result`, as the model's constructor does: `build` writes the constructor's `Result` into
-/// the storage itself, through the `&mut` it is given, and returns `Ok(())` (or refuses,
-/// having written nothing); on `Ok`, `place` moves the part from there to the slot's value (a
-/// `memmove` within the storage, onto itself when the `Result` keeps its payload at offset 0)
-/// and writes the value's other fields. Why: matching a
-/// returned `Result` and moving its `Ok` value into the storage costs a second copy of the
-/// value on the stack; written whole into the storage and matched there, the `Result` is
-/// copied once, from the stack temporary the constructor returned it into. (That temporary
-/// remains: the compiler returns a value straight into memory only when it knows the memory
-/// to be writable, a stack slot or a return slot, never through a C caller's pointer; a
-/// `build` that is not inlined keeps it out of the caller's frame.) The tag is cleared first,
-/// so storage whose `_init` failed is refused afterwards rather than left holding the old
-/// object.
+/// `Result`: `build` writes that `Result` into the storage itself and returns `Ok(())` (or
+/// refuses, having written nothing); on `Ok`, `place` moves the part to the slot's value (within
+/// the storage) and writes the value's other fields. Why: matched in the storage, the value is
+/// copied once; a returned `Result` matched on the stack would be copied a second time (the
+/// compiler cannot return straight through a C caller's pointer). The tag is cleared first, so
+/// storage whose `_init` failed is refused afterwards rather than left holding the old object.
 ///
 /// # Safety
 /// If `storage` is non-null and aligned, it must point to a writable `S` that no other call
@@ -150,9 +72,15 @@ pub(crate) unsafe fn initialise_from<S: Opaque, P, E: Copy>(
     place: impl FnOnce(*const P, *mut S::Value),
 ) -> ZerogStatus {
     const {
-        assert!(size_of::<Slot<S::Value>>() <= size_of::<S>());
+        assert!(
+            MEASURING || size_of::<Slot<S::Value>>() <= size_of::<S>(),
+            stale_sizes!()
+        );
         assert!(align_of::<Slot<S::Value>>() <= align_of::<S>());
-        assert!(size_of::<ResultSlot<P, E>>() <= size_of::<S>());
+        assert!(
+            MEASURING || size_of::<ResultSlot<P, E>>() <= size_of::<S>(),
+            stale_sizes!()
+        );
         assert!(align_of::<ResultSlot<P, E>>() <= align_of::<S>());
     }
     if let Err(status) = check(storage) {

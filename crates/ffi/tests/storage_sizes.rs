@@ -1,6 +1,6 @@
-//! The opaque storage sizes of the header are `a + b · ZEROG_DOF` words. This checks that the
-//! formulas hold for every joint count from 1 to 12, so changing ZEROG_DOF needs no new
-//! numbers, and that they waste no more than the slack storage.rs documents.
+//! The opaque storage sizes of the header are the sizes of the values they hold, measured
+//! (`zerog_ffi::LAWS`, `MODEL_WORDS`), never fitted: each storage holds its value and wastes
+//! nothing on this machine.
 
 use zerog_controllers::{CascadeLaw, ComputedTorqueLaw, PdPlusLaw, VariableStructureLaw};
 use zerog_ffi::*;
@@ -9,93 +9,83 @@ fn words<V>() -> usize {
     size_of::<Slot<V>>().div_ceil(8)
 }
 
-/// (name, words needed at `N` joints, the header's formula at `N`).
-fn objects<const N: usize>() -> [(&'static str, usize, usize); 10] {
-    // The header's constants are for ZEROG_DOF; rescale their formula to N.
-    let at = |words_at_dof: usize, per_joint: usize| {
-        words_at_dof - per_joint * ZEROG_DOF + per_joint * N
-    };
+/// (name, words its value needs, the header's words, the measured words).
+fn objects() -> [(&'static str, usize, usize, usize); 10] {
+    let [pd, vs, cascade, ct] = LAWS;
     [
         (
             "model f64",
-            words::<FfiModel<f64, N>>(),
-            at(ZEROG_MODEL_F64_WORDS, 74),
+            words::<FfiModel<f64>>(),
+            ZEROG_MODEL_F64_WORDS,
+            MODEL_WORDS.0,
         ),
         (
             "model f32",
-            words::<FfiModel<f32, N>>(),
-            at(ZEROG_MODEL_F32_WORDS, 38),
+            words::<FfiModel<f32>>(),
+            ZEROG_MODEL_F32_WORDS,
+            MODEL_WORDS.1,
         ),
         (
             "pd+ f64",
-            words::<FfiController<f64, PdPlusLaw<f64, N>, N>>(),
-            at(ZEROG_PD_PLUS_F64_WORDS, 95),
+            words::<FfiController<f64, PdPlusLaw<f64, ZEROG_DOF>>>(),
+            ZEROG_PD_PLUS_F64_WORDS,
+            pd.words_f64,
         ),
         (
             "pd+ f32",
-            words::<FfiController<f32, PdPlusLaw<f32, N>, N>>(),
-            at(ZEROG_PD_PLUS_F32_WORDS, 49),
+            words::<FfiController<f32, PdPlusLaw<f32, ZEROG_DOF>>>(),
+            ZEROG_PD_PLUS_F32_WORDS,
+            pd.words_f32,
         ),
         (
             "vs f64",
-            words::<FfiController<f64, VariableStructureLaw<f64, N>, N>>(),
-            at(ZEROG_VS_F64_WORDS, 97),
+            words::<FfiController<f64, VariableStructureLaw<f64, ZEROG_DOF>>>(),
+            ZEROG_VS_F64_WORDS,
+            vs.words_f64,
         ),
         (
             "vs f32",
-            words::<FfiController<f32, VariableStructureLaw<f32, N>, N>>(),
-            at(ZEROG_VS_F32_WORDS, 50),
+            words::<FfiController<f32, VariableStructureLaw<f32, ZEROG_DOF>>>(),
+            ZEROG_VS_F32_WORDS,
+            vs.words_f32,
         ),
         (
             "cascade f64",
-            words::<FfiController<f64, CascadeLaw<f64, N>, N>>(),
-            at(ZEROG_CASCADE_F64_WORDS, 99),
+            words::<FfiController<f64, CascadeLaw<f64, ZEROG_DOF>>>(),
+            ZEROG_CASCADE_F64_WORDS,
+            cascade.words_f64,
         ),
         (
             "cascade f32",
-            words::<FfiController<f32, CascadeLaw<f32, N>, N>>(),
-            at(ZEROG_CASCADE_F32_WORDS, 51),
+            words::<FfiController<f32, CascadeLaw<f32, ZEROG_DOF>>>(),
+            ZEROG_CASCADE_F32_WORDS,
+            cascade.words_f32,
         ),
         (
             "computed torque f64",
-            words::<FfiController<f64, ComputedTorqueLaw<f64, N>, N>>(),
-            at(ZEROG_COMPUTED_TORQUE_F64_WORDS, 95),
+            words::<FfiController<f64, ComputedTorqueLaw<f64, ZEROG_DOF>>>(),
+            ZEROG_COMPUTED_TORQUE_F64_WORDS,
+            ct.words_f64,
         ),
         (
             "computed torque f32",
-            words::<FfiController<f32, ComputedTorqueLaw<f32, N>, N>>(),
-            at(ZEROG_COMPUTED_TORQUE_F32_WORDS, 49),
+            words::<FfiController<f32, ComputedTorqueLaw<f32, ZEROG_DOF>>>(),
+            ZEROG_COMPUTED_TORQUE_F32_WORDS,
+            ct.words_f32,
         ),
     ]
 }
 
-fn check<const N: usize>() {
-    for (name, needed, given) in objects::<N>() {
+#[test]
+fn storage_sizes_are_the_measured_sizes_of_their_values() {
+    for (name, needed, given, measured) in objects() {
         assert!(
             given >= needed,
-            "{name} at {N} joints needs {needed} words, the formula gives {given}"
+            "{name}: needs {needed} words, the header gives {given}"
         );
-        // The documented slack is 8 + 2 per joint; the fit itself wastes at most 3.
-        let slack = 8 + 2 * N + 3;
-        assert!(
-            given - needed <= slack,
-            "{name} at {N} joints: {given} words for {needed}: refit the formula"
+        assert_eq!(
+            given, measured,
+            "{name}: the header gives {given} words, the value measures {measured}: regenerate src/generated_abi.rs"
         );
     }
-}
-
-#[test]
-fn storage_formulas_fit_one_to_twelve_joints() {
-    check::<1>();
-    check::<2>();
-    check::<3>();
-    check::<4>();
-    check::<5>();
-    check::<6>();
-    check::<7>();
-    check::<8>();
-    check::<9>();
-    check::<10>();
-    check::<11>();
-    check::<12>();
 }
