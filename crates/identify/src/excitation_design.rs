@@ -153,7 +153,9 @@ pub enum ConditionObjective {
     Normalised,
 }
 
-/// Options of [`design_excitation`].
+/// Options of [`design_excitation`]: the problem (the trajectory's form, the grid, the
+/// objective) and the optimiser's budget; the optimiser's tolerances are in
+/// [`ExcitationSolverSettings`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExcitationOptions {
     /// `w_f` [rad/s]; the paper uses 0.05.
@@ -168,13 +170,13 @@ pub struct ExcitationOptions {
     /// SCP iterations (default 150).
     pub max_iterations: usize,
     /// Bound on the change of each free coefficient in one step [rad/s] (default 10: loose, it
-    /// only keeps the QP bounded; it shrinks by 4 whenever a step fails even with a fresh
+    /// only keeps the QP bounded; it shrinks whenever a step fails even with a fresh
     /// curvature model, which happens at kinks of the condition number).
     pub step_bound: f64,
     /// The objective.
     pub objective: ConditionObjective,
-    /// Print one line per iteration to standard error.
-    pub verbose: bool,
+    /// The optimiser's tolerances and line search.
+    pub solver: ExcitationSolverSettings,
 }
 
 impl Default for ExcitationOptions {
@@ -187,8 +189,128 @@ impl Default for ExcitationOptions {
             max_iterations: 150,
             step_bound: 10.0,
             objective: ConditionObjective::Raw,
-            verbose: false,
+            solver: ExcitationSolverSettings::default(),
         }
+    }
+}
+
+/// The sequential convex optimiser's policy: tolerances, the line search and the step bound's
+/// adaptation. The defaults ([`ExcitationSolverSettings::default`]) are the values every
+/// design in the repository was made with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExcitationSolverSettings {
+    /// Largest relative limit violation on the grid accepted for the start and for a trial
+    /// point (default 1e-9: the QP's rounding, not a real violation).
+    pub feasibility_tolerance: f64,
+    /// The optimiser stops when the QP step's directional derivative `gᵀd` is above
+    /// `−descent_tolerance` (default 1e-10: no descent left).
+    pub descent_tolerance: f64,
+    /// The optimiser stops when `stall_window` iterations in a row decreased `ln cond` by
+    /// less than `stall_decrease` in all (defaults 10 and 1e-5).
+    pub stall_window: usize,
+    /// See [`Self::stall_window`].
+    pub stall_decrease: f64,
+    /// Halvings of the step tried by the backtracking line search (default 12: a step of
+    /// 1/4096 of the QP's is not worth taking).
+    pub line_search_halvings: usize,
+    /// Armijo's sufficient-decrease factor of the line search (default 1e-4).
+    pub sufficient_decrease: f64,
+    /// The step bound is multiplied by this when even a fresh curvature model gives no
+    /// decrease (default 0.25) …
+    pub step_bound_shrink: f64,
+    /// … and by this (up to [`ExcitationOptions::step_bound`]) after an accepted step
+    /// (default 2).
+    pub step_bound_growth: f64,
+    /// The optimiser stops when the step bound fell below this fraction of
+    /// [`ExcitationOptions::step_bound`] (default 1e-6).
+    pub smallest_step_bound: f64,
+    /// Sharpness `p` of the smoothed condition number minimised first (default 30: within
+    /// `2 ln(52)/30 ≈ 0.26` of `ln cond` for the KR210's 52 base parameters, smooth enough
+    /// for BFGS); `None` minimises the exact one only.
+    pub smoothing: Option<f64>,
+}
+
+impl Default for ExcitationSolverSettings {
+    fn default() -> Self {
+        Self {
+            feasibility_tolerance: 1e-9,
+            descent_tolerance: 1e-10,
+            stall_window: 10,
+            stall_decrease: 1e-5,
+            line_search_halvings: 12,
+            sufficient_decrease: 1e-4,
+            step_bound_shrink: 0.25,
+            step_bound_growth: 2.0,
+            smallest_step_bound: 1e-6,
+            smoothing: Some(30.0),
+        }
+    }
+}
+
+impl ExcitationSolverSettings {
+    fn check(&self) -> Result<(), IdentifyError> {
+        let positive = |v: f64| v > 0.0 && v.is_finite();
+        let nonnegative = |v: f64| v >= 0.0 && v.is_finite();
+        require(
+            nonnegative(self.feasibility_tolerance),
+            "feasibility tolerance",
+            format!("{:?}", self.feasibility_tolerance),
+            "a finite number >= 0",
+        )?;
+        require(
+            nonnegative(self.descent_tolerance),
+            "descent tolerance",
+            format!("{:?}", self.descent_tolerance),
+            "a finite number >= 0",
+        )?;
+        require(
+            self.stall_window >= 1,
+            "stall window",
+            self.stall_window,
+            "at least 1",
+        )?;
+        require(
+            nonnegative(self.stall_decrease),
+            "stall decrease",
+            format!("{:?}", self.stall_decrease),
+            "a finite number >= 0",
+        )?;
+        require(
+            self.line_search_halvings >= 1,
+            "line search halvings",
+            self.line_search_halvings,
+            "at least 1",
+        )?;
+        require(
+            self.sufficient_decrease > 0.0 && self.sufficient_decrease < 1.0,
+            "sufficient decrease factor",
+            format!("{:?}", self.sufficient_decrease),
+            "in (0, 1)",
+        )?;
+        require(
+            self.step_bound_shrink > 0.0 && self.step_bound_shrink < 1.0,
+            "step bound shrink factor",
+            format!("{:?}", self.step_bound_shrink),
+            "in (0, 1)",
+        )?;
+        require(
+            positive(self.step_bound_growth) && self.step_bound_growth >= 1.0,
+            "step bound growth factor",
+            format!("{:?}", self.step_bound_growth),
+            "a finite number >= 1",
+        )?;
+        require(
+            self.smallest_step_bound > 0.0 && self.smallest_step_bound < 1.0,
+            "smallest step bound (fraction of the step bound)",
+            format!("{:?}", self.smallest_step_bound),
+            "in (0, 1)",
+        )?;
+        require(
+            self.smoothing.is_none_or(positive),
+            "smoothing sharpness",
+            format!("{:?}", self.smoothing),
+            "None or a finite positive number",
+        )
     }
 }
 
@@ -209,6 +331,22 @@ pub struct ExcitationProgress {
     pub accepted: bool,
     /// Seconds since the optimiser started.
     pub seconds: f64,
+}
+
+impl std::fmt::Display for ExcitationProgress {
+    /// One line: the iteration, both condition numbers, the violation, the step taken.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "excitation {:>3}: cond {:>12.3} (normalised {:>10.3})  violation {:>+9.2e}  step {:.3e}  {}",
+            self.iteration,
+            self.condition,
+            self.normalised_condition,
+            self.violation,
+            self.step,
+            if self.accepted { "step" } else { "rejected" }
+        )
+    }
 }
 
 /// The result of [`design_excitation`].
@@ -493,10 +631,6 @@ impl<const N: usize> Objective<'_, N> {
     }
 }
 
-/// Sharpness `p` of the smoothed condition number: within `2 ln(52)/30 ≈ 0.26` of `ln cond`
-/// for the KR210's 52 base parameters, smooth enough for BFGS.
-const SMOOTHING: f64 = 30.0;
-
 /// Grid times over one period.
 fn grid(fundamental: f64, points: usize) -> Vec<f64> {
     let period = 2.0 * std::f64::consts::PI / fundamental;
@@ -542,7 +676,8 @@ fn check_options(options: &ExcitationOptions) -> Result<(), IdentifyError> {
         "limit margin",
         options.margin,
         "in [0, 0.5)",
-    )
+    )?;
+    options.solver.check()
 }
 
 /// The grid limits: 6 rows (3 signals, 2 sides) per joint and grid point, each of `2H − 2`
@@ -640,7 +775,8 @@ pub fn limit_violation(
 
 /// Minimises the condition number of the base regressor `W1` (the independent columns of
 /// `base`) over excitation trajectories, from the free coefficients `start` (for example
-/// [`random_feasible_coefficients`]).
+/// [`random_feasible_coefficients`]). Prints nothing: [`design_excitation_with_progress`]
+/// reports each iteration as it is made.
 pub fn design_excitation<const N: usize>(
     model: &Model<f64, N>,
     layout: &ParameterLayout,
@@ -649,7 +785,69 @@ pub fn design_excitation<const N: usize>(
     start: &[f64],
     options: &ExcitationOptions,
 ) -> Result<ExcitationDesign, IdentifyError> {
+    design_excitation_with_progress(model, layout, base, limits, start, options, &mut |_| {})
+}
+
+/// As [`design_excitation`], calling `progress` with every iteration (the start first) as
+/// soon as it is made; the same entries are in [`ExcitationDesign::history`].
+pub fn design_excitation_with_progress<const N: usize>(
+    model: &Model<f64, N>,
+    layout: &ParameterLayout,
+    base: &BaseParameters,
+    limits: &ExcitationLimits,
+    start: &[f64],
+    options: &ExcitationOptions,
+    progress: &mut dyn FnMut(&ExcitationProgress),
+) -> Result<ExcitationDesign, IdentifyError> {
     let clock = Instant::now();
+    let (param, constraints, times) = checked_problem::<N>(limits, start, options)?;
+    let objective = Objective {
+        model,
+        layout,
+        base,
+        times,
+        param: &param,
+    };
+    let start_condition = finite_conditions(objective.conditions(start)?, "at the start")?;
+    let mut run = Run {
+        objective: &objective,
+        constraints: &constraints,
+        options,
+        per_joint: param.per_joint(),
+        clock,
+        z: start.to_vec(),
+        current: start_condition,
+        iteration: 0,
+        history: Vec::new(),
+        progress,
+    };
+    run.record(constraints.violation(start, param.per_joint()), 0.0, true);
+    // First a smoothed condition number (kinks where the extreme singular values cross stall
+    // a quasi-Newton method), then the exact one from where it ended.
+    if let Some(sharpness) = options.solver.smoothing {
+        run.minimise(Some(sharpness))?;
+    }
+    run.minimise(None)?;
+    let current = finite_conditions(run.current, "at the result")?;
+    let trajectory = param.trajectory(&run.z);
+    let fine_grid_violation = limit_violation(&trajectory, limits, 10 * options.grid_points);
+    Ok(ExcitationDesign {
+        trajectory,
+        condition: current,
+        start_condition,
+        history: run.history,
+        fine_grid_violation,
+        seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// Checks the options, the limits and the start against each other, before any long work;
+/// the parametrisation, the grid limits and the grid.
+fn checked_problem<const N: usize>(
+    limits: &ExcitationLimits,
+    start: &[f64],
+    options: &ExcitationOptions,
+) -> Result<(ExcitationParametrisation, LinearLimits, Vec<f64>), IdentifyError> {
     check_options(options)?;
     limits.check(options.margin)?;
     if limits.dof() != N {
@@ -671,139 +869,158 @@ pub fn design_excitation<const N: usize>(
     }
     let times = grid(options.fundamental, options.grid_points);
     let constraints = LinearLimits::new(&param, limits, &times, options.margin);
-    let k = param.per_joint();
-    let start_violation = constraints.violation(start, k);
-    if start_violation > 1e-9 {
+    let start_violation = constraints.violation(start, param.per_joint());
+    if start_violation > options.solver.feasibility_tolerance {
         return Err(IdentifyError::InvalidArgument {
             what: "start coefficients".into(),
             value: format!("violating a limit by {:.3e} of it", start_violation),
             expected: "a trajectory within the limits".into(),
         });
     }
-    let objective = Objective {
-        model,
-        layout,
-        base,
-        times,
-        param: &param,
-    };
-    let mut z = start.to_vec();
-    let start_condition = finite_conditions(objective.conditions(&z)?, "at the start")?;
-    let mut current = start_condition;
-    let bound = options.step_bound;
-    let mut history = vec![ExcitationProgress {
-        iteration: 0,
-        condition: current.0,
-        normalised_condition: current.1,
-        violation: start_violation,
-        step: 0.0,
-        accepted: true,
-        seconds: clock.elapsed().as_secs_f64(),
-    }];
-    let report = |p: &ExcitationProgress| {
-        if options.verbose {
-            eprintln!(
-                "excitation {:>3}: cond {:>12.3} (normalised {:>10.3})  violation {:>+9.2e}  step {:.3e}  {}",
-                p.iteration,
-                p.condition,
-                p.normalised_condition,
-                p.violation,
-                p.step,
-                if p.accepted { "step" } else { "rejected" }
-            );
-        }
-    };
-    report(&history[0]);
-    let n = z.len();
-    // Quasi-Newton model of the curvature (damped BFGS), started from the identity as SLSQP
-    // does: the first step is the steepest descent one, as long as the limits allow.
-    let identity = || Mat::<f64>::identity(n, n);
-    let mut iteration = 0;
-    // First a smoothed condition number (kinks where the extreme singular values cross stall
-    // a quasi-Newton method), then the exact one from where it ended.
-    for sharpness in [Some(SMOOTHING), None] {
-        let mut f = objective.value(&z, options.objective, sharpness)?;
-        let mut gradient = objective.gradient(&z, options.objective, sharpness)?;
+    Ok((param, constraints, times))
+}
+
+/// The optimiser's state across its phases: the iterate, its condition numbers, the history.
+struct Run<'a, 'p, const N: usize> {
+    objective: &'a Objective<'a, N>,
+    constraints: &'a LinearLimits,
+    options: &'a ExcitationOptions,
+    per_joint: usize,
+    clock: Instant,
+    z: Vec<f64>,
+    current: (f64, f64),
+    iteration: usize,
+    history: Vec<ExcitationProgress>,
+    progress: &'p mut dyn FnMut(&ExcitationProgress),
+}
+
+impl<const N: usize> Run<'_, '_, N> {
+    /// Appends the current iterate to the history and reports it.
+    fn record(&mut self, violation: f64, step: f64, accepted: bool) {
+        let entry = ExcitationProgress {
+            iteration: self.iteration,
+            condition: self.current.0,
+            normalised_condition: self.current.1,
+            violation,
+            step,
+            accepted,
+            seconds: self.clock.elapsed().as_secs_f64(),
+        };
+        (self.progress)(&entry);
+        self.history.push(entry);
+    }
+
+    /// Sequential convex programming on the objective at `sharpness` (`None`: the exact
+    /// condition number) from the current iterate, until the iteration budget, a stall, no
+    /// descent or a vanishing step bound.
+    fn minimise(&mut self, sharpness: Option<f64>) -> Result<(), IdentifyError> {
+        let options = self.options;
+        let settings = &options.solver;
+        let objective = self.objective;
+        let mut f = objective.value(&self.z, options.objective, sharpness)?;
+        let mut gradient = objective.gradient(&self.z, options.objective, sharpness)?;
+        // Quasi-Newton model of the curvature (damped BFGS), started from the identity as
+        // SLSQP does: the first step is the steepest descent one, as long as the limits allow.
+        let n = self.z.len();
+        let identity = || Mat::<f64>::identity(n, n);
         let mut hessian = identity();
         let mut fresh = true;
         // The step bound shrinks when even a fresh model gives no decrease (a kink), and
         // grows back after successes.
+        let bound = options.step_bound;
         let mut box_bound = bound;
-        // Stop when ten iterations in a row improved ln cond by less than 1e-5 in all.
         let mut recent: Vec<f64> = vec![f];
-        while iteration < options.max_iterations && box_bound > 1e-6 * bound {
-            if recent.len() > 10 && recent[recent.len() - 11] - f < 1e-5 {
+        while self.iteration < options.max_iterations
+            && box_bound > settings.smallest_step_bound * bound
+        {
+            if stalled(&recent, f, settings) {
                 break;
             }
-            let step = qp_step(&constraints, &z, &gradient, &hessian, box_bound, k)?;
+            let step = qp_step(
+                self.constraints,
+                &self.z,
+                &gradient,
+                &hessian,
+                box_bound,
+                self.per_joint,
+            )?;
             let slope: f64 = gradient.iter().zip(&step).map(|(g, d)| g * d).sum();
-            if slope > -1e-10 {
+            if slope > -settings.descent_tolerance {
                 break;
             }
-            iteration += 1;
-            // Backtracking along the step: every point of the segment is feasible (the
-            // limits are convex and both ends satisfy them).
-            let mut alpha = 1.0;
-            let mut found = None;
-            for _ in 0..12 {
-                let trial: Vec<f64> = z.iter().zip(&step).map(|(a, d)| a + alpha * d).collect();
-                let value = objective.value(&trial, options.objective, sharpness)?;
-                if value <= f + 1e-4 * alpha * slope && constraints.violation(&trial, k) <= 1e-9 {
-                    found = Some((trial, value));
-                    break;
-                }
-                alpha *= 0.5;
-            }
+            self.iteration += 1;
+            let (found, alpha) = self.line_search(&step, f, slope, sharpness)?;
             let accepted = found.is_some();
             match found {
                 Some((trial, value)) => {
                     let new_gradient = objective.gradient(&trial, options.objective, sharpness)?;
-                    let s: Vec<f64> = trial.iter().zip(&z).map(|(a, b)| a - b).collect();
+                    let s: Vec<f64> = trial.iter().zip(&self.z).map(|(a, b)| a - b).collect();
                     let y: Vec<f64> = new_gradient
                         .iter()
                         .zip(&gradient)
                         .map(|(a, b)| a - b)
                         .collect();
                     update_bfgs(&mut hessian, &s, &y);
-                    current = objective.conditions(&trial)?;
-                    z = trial;
+                    self.current = objective.conditions(&trial)?;
+                    self.z = trial;
                     f = value;
                     gradient = new_gradient;
                     fresh = false;
-                    box_bound = (2.0 * box_bound).min(bound);
+                    box_bound = (settings.step_bound_growth * box_bound).min(bound);
                 }
                 // The model is poor: start it again from the identity.
                 None if !fresh => {
                     hessian = identity();
                     fresh = true;
                 }
-                None => box_bound *= 0.25,
+                None => box_bound *= settings.step_bound_shrink,
             }
-            let progress = ExcitationProgress {
-                iteration,
-                condition: current.0,
-                normalised_condition: current.1,
-                violation: constraints.violation(&z, k),
-                step: alpha,
-                accepted,
-                seconds: clock.elapsed().as_secs_f64(),
-            };
-            report(&progress);
-            history.push(progress);
+            let violation = self.constraints.violation(&self.z, self.per_joint);
+            self.record(violation, alpha, accepted);
             recent.push(f);
         }
+        Ok(())
     }
-    let current = finite_conditions(current, "at the result")?;
-    let trajectory = param.trajectory(&z);
-    let fine_grid_violation = limit_violation(&trajectory, limits, 10 * options.grid_points);
-    Ok(ExcitationDesign {
-        trajectory,
-        condition: current,
-        start_condition,
-        history,
-        fine_grid_violation,
-        seconds: clock.elapsed().as_secs_f64(),
-    })
+
+    /// Backtracking along `step` from the iterate: the first point with Armijo's decrease that
+    /// meets the limits (every point of the segment does, the limits being convex and both
+    /// ends satisfying them, up to rounding), and the fraction of the step last tried.
+    #[allow(clippy::type_complexity)] // a trial point and its value, or none
+    fn line_search(
+        &self,
+        step: &[f64],
+        f: f64,
+        slope: f64,
+        sharpness: Option<f64>,
+    ) -> Result<(Option<(Vec<f64>, f64)>, f64), IdentifyError> {
+        let options = self.options;
+        let settings = &options.solver;
+        let mut alpha = 1.0;
+        for _ in 0..settings.line_search_halvings {
+            let trial: Vec<f64> = self
+                .z
+                .iter()
+                .zip(step)
+                .map(|(a, d)| a + alpha * d)
+                .collect();
+            let value = self.objective.value(&trial, options.objective, sharpness)?;
+            if value <= f + settings.sufficient_decrease * alpha * slope
+                && self.constraints.violation(&trial, self.per_joint)
+                    <= settings.feasibility_tolerance
+            {
+                return Ok((Some((trial, value)), alpha));
+            }
+            alpha *= 0.5;
+        }
+        Ok((None, alpha))
+    }
+}
+
+/// Whether the last `stall_window` iterations (of the objective values `recent`, then `f`)
+/// decreased it by less than `stall_decrease` in all.
+fn stalled(recent: &[f64], f: f64, settings: &ExcitationSolverSettings) -> bool {
+    let window = settings.stall_window;
+    recent.len() > window && recent[recent.len() - 1 - window] - f < settings.stall_decrease
 }
 
 /// Damped BFGS update of `b` with step `s` and gradient change `y` (Powell's damping keeps

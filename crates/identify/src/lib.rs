@@ -89,8 +89,9 @@ pub use drive_terms::{CoupledDrive, DriveColumn, DriveTerms};
 pub use error::IdentifyError;
 pub use excitation_design::{
     ConditionObjective, ExcitationDesign, ExcitationLimits, ExcitationOptions,
-    ExcitationParametrisation, ExcitationProgress, FUNDAMENTAL_RANGE, design_excitation,
-    limit_violation, random_feasible_coefficients,
+    ExcitationParametrisation, ExcitationProgress, ExcitationSolverSettings, FUNDAMENTAL_RANGE,
+    design_excitation, design_excitation_with_progress, limit_violation,
+    random_feasible_coefficients,
 };
 pub use fourier_trajectory::{Derivative, FourierTrajectory, basis};
 pub use identification::{Identification, IdentificationOptions, identify};

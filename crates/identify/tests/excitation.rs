@@ -3,8 +3,8 @@
 use zerog_dynamics::Model;
 use zerog_identify::{
     BaseParameterOptions, Derivative, DriveTerms, ExcitationLimits, ExcitationOptions,
-    ParameterLayout, SplitMix64, design_excitation, limit_violation, random_feasible_coefficients,
-    structural_base_parameters,
+    ParameterLayout, SplitMix64, design_excitation, design_excitation_with_progress,
+    limit_violation, random_feasible_coefficients, structural_base_parameters,
 };
 
 #[test]
@@ -18,19 +18,26 @@ fn optimised_kr210_excitation_is_far_better_conditioned_than_random_and_feasible
         fundamental: 0.5,
         grid_points: 100,
         max_iterations: 25,
-        verbose: true,
         ..ExcitationOptions::default()
     };
     let mut rng = SplitMix64::new(3);
     let start = random_feasible_coefficients(&limits, &options, &mut rng).unwrap();
-    let design = design_excitation(&model, &layout, &base, &limits, &start, &options).unwrap();
+    let design = design_excitation_with_progress(
+        &model,
+        &layout,
+        &base,
+        &limits,
+        &start,
+        &options,
+        &mut |p| println!("{p}"),
+    )
+    .unwrap();
     // Other random feasible starts, for comparison.
     let random: Vec<f64> = (0..5)
         .map(|_| {
             let z = random_feasible_coefficients(&limits, &options, &mut rng).unwrap();
             let o = ExcitationOptions {
                 max_iterations: 0,
-                verbose: false,
                 ..options.clone()
             };
             design_excitation(&model, &layout, &base, &limits, &z, &o)

@@ -15,7 +15,7 @@ use zerog_identify::{
     BaseParameterOptions, ConditionObjective, ConsistentOptions, CsvColumns, DriveTerms,
     ExcitationLimits, ExcitationOptions, ExperimentRecord, Identification, IdentificationOptions,
     IdentifyError as RustIdentifyError, IdentifyLimits, IdentifyWarning, LeastSquaresEstimate,
-    ParameterLayout, Processing, SplitMix64, design_excitation, physical_consistency,
+    ParameterLayout, Processing, SplitMix64, design_excitation_with_progress, physical_consistency,
     physically_consistent_estimate, prediction_errors_within, process_experiment,
     random_feasible_coefficients, structural_base_parameters,
 };
@@ -1131,11 +1131,11 @@ pub(crate) fn design_excitation_trajectory(
             max_iterations,
             step_bound,
             objective: self::objective(objective)?,
-            verbose,
+            ..ExcitationOptions::default()
         };
         let inner = &*model.inner;
         let design = py
-            .detach(|| with_compiled!(inner, m => design(m, &limits, &options, seed)))
+            .detach(|| with_compiled!(inner, m => design(m, &limits, &options, seed, verbose)))
             .map_err(identify_error)?;
         let t = &design.trajectory;
         let history = PyDict::new(py);
@@ -1178,6 +1178,7 @@ fn design<const N: usize>(
     limits: &ExcitationLimits,
     options: &ExcitationOptions,
     seed: u64,
+    verbose: bool,
 ) -> Result<zerog_identify::ExcitationDesign, RustIdentifyError> {
     let layout = ParameterLayout::new(N, DriveTerms::none())?;
     // As in `identify`: twice as many random states as columns excite every combination.
@@ -1185,5 +1186,12 @@ fn design<const N: usize>(
     let base =
         structural_base_parameters(model, &layout, samples, 1, BaseParameterOptions::default())?;
     let start = random_feasible_coefficients(limits, options, &mut SplitMix64::new(seed))?;
-    design_excitation(model, &layout, &base, limits, &start, options)
+    // `verbose` is the Python function's own promise (a line per iteration on stderr); the
+    // library reports progress through the callback and prints nothing itself.
+    let mut report = |p: &zerog_identify::ExcitationProgress| {
+        if verbose {
+            eprintln!("{p}");
+        }
+    };
+    design_excitation_with_progress(model, &layout, &base, limits, &start, options, &mut report)
 }
