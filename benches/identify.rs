@@ -19,7 +19,7 @@ use zerog::identify::{
     BaseParameterOptions, BaseParameters, CompressedEquations, ConsistentOptions, CoupledDrive,
     CsvColumns, CsvTable, DriveTerms, ExcitationLimits, ExcitationOptions, ExperimentRecord,
     IdentificationData, Motion, ParameterLayout, Processing, SplitMix64, Transmission,
-    design_excitation, faer::Col, observation_matrix, ordinary_least_squares,
+    design_excitation_with_progress, faer::Col, observation_matrix, ordinary_least_squares,
     physically_consistent_estimate, process_experiment, random_feasible_coefficients,
     random_motion, structural_base_parameters,
 };
@@ -253,11 +253,25 @@ fn main() {
         fundamental: 0.5,
         grid_points: 100,
         max_iterations: 150,
-        verbose: !json,
         ..ExcitationOptions::default()
     };
     let start = random_feasible_coefficients(&limits, &options, &mut SplitMix64::new(3)).unwrap();
-    let design = design_excitation(&model, &layout, &base, &limits, &start, &options).unwrap();
+    // A line per iteration on stderr, except for the JSON output.
+    let mut report = |p: &zerog::identify::ExcitationProgress| {
+        if !json {
+            eprintln!("{p}");
+        }
+    };
+    let design = design_excitation_with_progress(
+        &model,
+        &layout,
+        &base,
+        &limits,
+        &start,
+        &options,
+        &mut report,
+    )
+    .unwrap();
     if json {
         let z: Vec<String> = start.iter().map(|v| format!("{v:.17e}")).collect();
         let independent: Vec<String> = base.independent().iter().map(usize::to_string).collect();
