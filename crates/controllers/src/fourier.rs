@@ -167,32 +167,63 @@ impl<T: Real, const N: usize, const H: usize> FourierTrajectory<T, N, H> {
 impl<T: Real, const N: usize, const H: usize> Reference<T, N> for FourierTrajectory<T, N, H> {
     #[inline]
     fn sample(&self, t: T) -> ReferenceSample<T, N> {
-        // One sin_cos, then the angle-addition recurrence for the higher harmonics: H times
-        // cheaper than H calls, and its round-off grows only linearly in l (H is ~5). The
-        // dynamics crate's kernel costs the same at every angle (the C library's does not).
-        let (s1, c1) = (self.fundamental * t).joint_sin_cos();
         let mut sines = [T::zero(); H];
         let mut cosines = [T::zero(); H];
-        let (mut s, mut c) = (s1, c1);
-        for l in 0..H {
-            sines[l] = s;
-            cosines[l] = c;
-            (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
-        }
+        fourier_harmonics(self.fundamental * t, &mut sines, &mut cosines);
         let mut out = ReferenceSample::at_rest(self.offset);
         for i in 0..N {
-            let (mut q, mut qd, mut qdd) = (T::zero(), T::zero(), T::zero());
-            for l in 0..H {
-                let (a, b) = (self.a[i][l], self.b[i][l]);
-                let (s, c) = (sines[l], cosines[l]);
-                q += (a * s - b * c) * self.inverse_frequency[l];
-                qd += a * c + b * s;
-                qdd += (b * c - a * s) * self.frequency[l];
-            }
+            let [q, qd, qdd] = fourier_joint(
+                &self.a[i],
+                &self.b[i],
+                &sines,
+                &cosines,
+                &self.inverse_frequency,
+                &self.frequency,
+            );
             out.q[i] += q;
             out.qd[i] = qd;
             out.qdd[i] = qdd;
         }
         out
     }
+}
+
+/// `sin(l θ)` and `cos(l θ)` for `l = 1, 2, …` into `sines` and `cosines` (as many as the
+/// shorter holds), `θ = w_f t`: one sin_cos, then the angle-addition recurrence for the higher
+/// harmonics, H times cheaper than H calls, with a round-off that grows only linearly in `l`
+/// (H is ~5). The dynamics crate's kernel costs the same at every angle (the C library's does
+/// not).
+#[inline(always)]
+pub fn fourier_harmonics<T: Real>(angle: T, sines: &mut [T], cosines: &mut [T]) {
+    let (s1, c1) = angle.joint_sin_cos();
+    let (mut s, mut c) = (s1, c1);
+    for (sine, cosine) in sines.iter_mut().zip(cosines.iter_mut()) {
+        *sine = s;
+        *cosine = c;
+        (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
+    }
+}
+
+/// Eq. (10) for one joint: `[q − q_0, q̇, q̈]` from its velocity amplitudes `a`, `b`, the
+/// harmonics' `sines` and `cosines` ([`fourier_harmonics`]), `1/(w_f l)` and `w_f l`. The one
+/// evaluation of the series: [`FourierTrajectory`] and identify's excitation trajectory both
+/// call it. Iterators, not indices: no bounds check, so no panic path in a servo step.
+#[inline(always)]
+pub fn fourier_joint<T: Real>(
+    a: &[T],
+    b: &[T],
+    sines: &[T],
+    cosines: &[T],
+    inverse_frequency: &[T],
+    frequency: &[T],
+) -> [T; 3] {
+    let (mut q, mut qd, mut qdd) = (T::zero(), T::zero(), T::zero());
+    let terms = a.iter().zip(b).zip(sines.iter().zip(cosines));
+    for (((&a, &b), (&s, &c)), (&inverse, &w)) in terms.zip(inverse_frequency.iter().zip(frequency))
+    {
+        q += (a * s - b * c) * inverse;
+        qd += a * c + b * s;
+        qdd += (b * c - a * s) * w;
+    }
+    [q, qd, qdd]
 }

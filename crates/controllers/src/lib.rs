@@ -82,7 +82,7 @@ pub use controller::{Command, ControlLaw, Controller};
 pub use default_robot_drives::{DEFAULT_ROBOT_DRIVES, DriveTable};
 pub use derivative_filter::FilteredDerivative;
 pub use error::ConfigError;
-pub use fourier::{FourierPeaks, FourierTrajectory};
+pub use fourier::{FourierPeaks, FourierTrajectory, fourier_harmonics, fourier_joint};
 pub use gain_design::joint_inertia_envelope;
 pub use hold::Hold;
 pub use model_feedforward::{GravityMode, ModelFeedforward};

@@ -8,6 +8,10 @@
 //! limits (12)–(14) on a time grid and the boundary conditions (15)–(17),
 //! `q_i(0) = q_i0 − Σ b_il/(w_f l)`, `q̇_i(0) = Σ a_il`, `q̈_i(0) = w_f Σ l b_il`, linear
 //! constraints on `x`.
+//!
+//! Its evaluation is the controllers' (`zerog_controllers::fourier_joint`), so the trajectory
+//! designed here is, sample for sample, the reference a controller runs; [`basis`] is the same
+//! series as a linear map of the coefficients, for the optimiser's constraints.
 
 /// A finite Fourier series per joint with a common fundamental.
 #[derive(Clone, Debug, PartialEq)]
@@ -95,35 +99,86 @@ impl FourierTrajectory {
 
     /// One signal of every joint at time `t`.
     pub fn evaluate(&self, t: f64, derivative: Derivative) -> Vec<f64> {
-        let phi = basis(self.fundamental, self.harmonics(), t, derivative);
-        self.coefficients()
-            .iter()
-            .map(|x| x.iter().zip(&phi).map(|(a, b)| a * b).sum())
+        let signal = match derivative {
+            Derivative::Position => 0,
+            Derivative::Velocity => 1,
+            Derivative::Acceleration => 2,
+        };
+        let evaluator = Evaluator::new(self);
+        let mut harmonics = evaluator.harmonics();
+        evaluator.at(t, &mut harmonics);
+        (0..self.dof())
+            .map(|i| evaluator.joint(self, i, &harmonics)[signal])
             .collect()
     }
 
     /// `[q, q̇, q̈]` at `times`, joint by joint (`q[j][k]`).
     pub fn sample(&self, times: &[f64]) -> [Vec<Vec<f64>>; 3] {
-        let x = self.coefficients();
-        let harmonics = self.harmonics();
+        let evaluator = Evaluator::new(self);
+        let mut harmonics = evaluator.harmonics();
+        let mut out: [Vec<Vec<f64>>; 3] =
+            core::array::from_fn(|_| vec![Vec::with_capacity(times.len()); self.dof()]);
+        for &t in times {
+            evaluator.at(t, &mut harmonics);
+            for i in 0..self.dof() {
+                let values = evaluator.joint(self, i, &harmonics);
+                for (signal, value) in out.iter_mut().zip(values) {
+                    signal[i].push(value);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// What the controllers' evaluation needs besides the coefficients: `1/(w_f l)` and `w_f l`.
+struct Evaluator {
+    fundamental: f64,
+    inverse_frequency: Vec<f64>,
+    frequency: Vec<f64>,
+}
+
+impl Evaluator {
+    fn new(trajectory: &FourierTrajectory) -> Self {
+        let frequency: Vec<f64> = (1..=trajectory.harmonics())
+            .map(|l| trajectory.fundamental * l as f64)
+            .collect();
+        Self {
+            fundamental: trajectory.fundamental,
+            inverse_frequency: frequency.iter().map(|w| 1.0 / w).collect(),
+            frequency,
+        }
+    }
+
+    /// Room for the sines and cosines of every harmonic.
+    fn harmonics(&self) -> [Vec<f64>; 2] {
         [
-            Derivative::Position,
-            Derivative::Velocity,
-            Derivative::Acceleration,
+            vec![0.0; self.frequency.len()],
+            vec![0.0; self.frequency.len()],
         ]
-        .map(|d| {
-            let rows: Vec<Vec<f64>> = times
-                .iter()
-                .map(|&t| basis(self.fundamental, harmonics, t, d))
-                .collect();
-            x.iter()
-                .map(|xi| {
-                    rows.iter()
-                        .map(|phi| xi.iter().zip(phi).map(|(a, b)| a * b).sum())
-                        .collect()
-                })
-                .collect()
-        })
+    }
+
+    /// The sines and cosines at `t`.
+    fn at(&self, t: f64, [sines, cosines]: &mut [Vec<f64>; 2]) {
+        zerog_controllers::fourier_harmonics(self.fundamental * t, sines, cosines);
+    }
+
+    /// `[q, q̇, q̈]` of joint `i` at the instant of `harmonics`.
+    fn joint(
+        &self,
+        trajectory: &FourierTrajectory,
+        i: usize,
+        [sines, cosines]: &[Vec<f64>; 2],
+    ) -> [f64; 3] {
+        let [q, qd, qdd] = zerog_controllers::fourier_joint(
+            &trajectory.a[i],
+            &trajectory.b[i],
+            sines,
+            cosines,
+            &self.inverse_frequency,
+            &self.frequency,
+        );
+        [trajectory.offset[i] + q, qd, qdd]
     }
 }
 
