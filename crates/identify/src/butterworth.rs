@@ -159,6 +159,80 @@ impl ButterworthLowPass {
         ext
     }
 
+    /// [`Self::filtfilt`] on every column of a row-major block, in place: `buffer` holds
+    /// `pad` free rows, the `n` rows of data (`buffer[(pad + k) * width + c]` is sample `k` of
+    /// column `c`), and `pad` free rows, with `pad = self.padding(n)`. The same arithmetic per
+    /// column as `filtfilt`, so equal to filtering each column alone; the columns are run side
+    /// by side because one column's recurrence waits on its previous sample, and the
+    /// independent columns fill that wait (and the vector lanes).
+    pub(crate) fn filtfilt_padded_columns(&self, buffer: &mut [f64], width: usize, pad: usize) {
+        if width == 0 {
+            return;
+        }
+        let rows = buffer.len() / width;
+        let n = rows.saturating_sub(2 * pad);
+        if n < 2 {
+            return;
+        }
+        let at = |k: usize, c: usize| k * width + c;
+        for k in 1..=pad {
+            for c in 0..width {
+                buffer[at(pad - k, c)] = 2.0 * buffer[at(pad, c)] - buffer[at(pad + k, c)];
+                buffer[at(pad + n - 1 + k, c)] =
+                    2.0 * buffer[at(pad + n - 1, c)] - buffer[at(pad + n - 1 - k, c)];
+            }
+        }
+        self.run_pass_columns(&mut buffer[..rows * width], width, false);
+        self.run_pass_columns(&mut buffer[..rows * width], width, true);
+    }
+
+    /// [`Self::run_pass`] on every column of a row-major block, over its rows forward or
+    /// `backward`.
+    fn run_pass_columns(&self, x: &mut [f64], width: usize, backward: bool) {
+        let rows = x.len() / width;
+        let first = if backward { rows - 1 } else { 0 };
+        let start: Vec<f64> = x[first * width..(first + 1) * width].to_vec();
+        let (mut s0, mut s1) = (vec![0.0; width], vec![0.0; width]);
+        for section in &self.sections {
+            let [b0, b1, b2] = section.b;
+            let [a1, a2] = section.a;
+            for c in 0..width {
+                [s0[c], s1[c]] = section.steady_state(start[c]);
+            }
+            for i in 0..rows {
+                let k = if backward { rows - 1 - i } else { i };
+                let v = &mut x[k * width..(k + 1) * width];
+                for ((v, s0), s1) in v.iter_mut().zip(s0.iter_mut()).zip(s1.iter_mut()) {
+                    let y = b0 * *v + *s0;
+                    *s0 = b1 * *v - a1 * y + *s1;
+                    *s1 = b2 * *v - a2 * y;
+                    *v = y;
+                }
+            }
+        }
+    }
+
+    /// The slowest decay per sample of the filter's impulse response: the largest pole
+    /// modulus (below 1, the filter being stable).
+    pub(crate) fn largest_pole_modulus(&self) -> f64 {
+        self.sections
+            .iter()
+            .map(|s| {
+                if s.a[1] == 0.0 {
+                    s.a[0].abs()
+                } else {
+                    // A complex pair: |z|² = a2; a real pair: the larger root.
+                    let disc = s.a[0] * s.a[0] - 4.0 * s.a[1];
+                    if disc < 0.0 {
+                        s.a[1].sqrt()
+                    } else {
+                        0.5 * (s.a[0].abs() + disc.sqrt())
+                    }
+                }
+            })
+            .fold(0.0, f64::max)
+    }
+
     fn run_pass(&self, x: &mut [f64]) {
         let start = x[0];
         for s in &self.sections {

@@ -7,10 +7,12 @@
 use faer::{Mat, MatRef};
 use zerog_dynamics::Model;
 
+use crate::equation_stream::{ChunkSink, Signals, stream_equations};
 use crate::error::IdentifyError;
 use crate::observation::{Motion, SampleRows, thread_count};
 use crate::parameter_layout::ParameterLayout;
-use crate::signal_processing::IdentificationData;
+use crate::record::ExperimentRecord;
+use crate::signal_processing::{IdentificationData, Processing};
 
 /// The per-joint triangular factors of `[W_j τ_j]`.
 #[derive(Clone, Debug)]
@@ -149,6 +151,45 @@ impl CompressedEquations {
         Ok(Self {
             blocks,
             rows: vec![m; N],
+            layout: layout.clone(),
+        })
+    }
+
+    /// Processes `record` under `processing` and compresses its equations as they are made,
+    /// chunk of samples by chunk, each thread folding its chunks into its own running factors
+    /// (see [`crate::Processing`] for what each option does): `W` never exists in full, and
+    /// the memory beyond the record is the filtered signals (with a position filter) and a
+    /// few chunks. Equal, to rounding, to [`crate::process_experiment`] followed by
+    /// [`CompressedEquations::new`].
+    pub fn from_experiment<const N: usize>(
+        model: &Model<f64, N>,
+        layout: &ParameterLayout,
+        record: &ExperimentRecord,
+        processing: &Processing,
+    ) -> Result<Self, IdentifyError> {
+        if layout.dof() != N {
+            return Err(IdentifyError::LengthMismatch {
+                what: "parameter layout (number of joints)".into(),
+                expected: N,
+                found: layout.dof(),
+            });
+        }
+        let signals = Signals::new::<N>(record, processing)?;
+        let columns: Vec<Vec<usize>> = (0..N).map(|j| layout.row_columns(j)).collect();
+        let make = || RunningFactors::new(&columns);
+        let partial = stream_equations(model, layout, &signals, processing, &make)?;
+        let n = layout.count();
+        let blocks = (0..N)
+            .map(|j| {
+                let parts: Vec<&Mat<f64>> = partial.iter().map(|p| &p.factors[j]).collect();
+                scatter(&stack_and_factor(&parts), &columns[j], n)
+            })
+            .collect();
+        Ok(Self {
+            blocks,
+            rows: (0..N)
+                .map(|j| partial.iter().map(|p| p.rows[j]).sum())
+                .collect(),
             layout: layout.clone(),
         })
     }
@@ -315,6 +356,39 @@ fn compress_range<const N: usize>(
             w.as_ref().subrows(0, rows).to_owned()
         })
         .collect()
+}
+
+/// One thread's running triangular factor per joint, fed by the equation stream: each chunk
+/// is copied below the factor and the two factored together.
+struct RunningFactors {
+    factors: Vec<Mat<f64>>,
+    rows: Vec<usize>,
+    work: Vec<Mat<f64>>,
+}
+
+impl RunningFactors {
+    fn new(columns: &[Vec<usize>]) -> Self {
+        Self {
+            factors: columns.iter().map(|c| Mat::zeros(0, c.len() + 1)).collect(),
+            rows: vec![0; columns.len()],
+            work: columns.iter().map(|_| Mat::new()).collect(),
+        }
+    }
+}
+
+impl ChunkSink for RunningFactors {
+    fn absorb(&mut self, joint: usize, equations: MatRef<'_, f64>) {
+        let factor = &mut self.factors[joint];
+        let (top, len, cols) = (factor.nrows(), equations.nrows(), equations.ncols());
+        let work = &mut self.work[joint];
+        work.resize_with(top + len, cols, |_, _| 0.0);
+        work.as_mut().subrows_mut(0, top).copy_from(factor.as_ref());
+        work.as_mut().subrows_mut(top, len).copy_from(equations);
+        factor_in_place(work.as_mut());
+        let kept = (top + len).min(cols);
+        *factor = work.as_ref().subrows(0, kept).to_owned();
+        self.rows[joint] += len;
+    }
 }
 
 /// `‖R [x; −1]‖` for a compressed block `R` of `[W τ]`.

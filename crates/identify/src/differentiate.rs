@@ -9,14 +9,26 @@ pub fn central_differences(time: &[f64], x: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let mut first = Vec::with_capacity(n.saturating_sub(2));
     let mut second = Vec::with_capacity(n.saturating_sub(2));
     for k in 1..n.saturating_sub(1) {
-        let h1 = time[k] - time[k - 1];
-        let h2 = time[k + 1] - time[k];
-        let (xm, x0, xp) = (x[k - 1], x[k], x[k + 1]);
-        // The derivatives of the parabola through the three points, at the middle one.
-        first.push((h1 * h1 * (xp - x0) + h2 * h2 * (x0 - xm)) / (h1 * h2 * (h1 + h2)));
-        second.push(2.0 * (h1 * (xp - x0) - h2 * (x0 - xm)) / (h1 * h2 * (h1 + h2)));
+        let (d1, d2) = central_difference_at(
+            [time[k - 1], time[k], time[k + 1]],
+            [x[k - 1], x[k], x[k + 1]],
+        );
+        first.push(d1);
+        second.push(d2);
     }
     (first, second)
+}
+
+/// The first and second derivatives at the middle of three samples (`t` increasing).
+pub(crate) fn central_difference_at(t: [f64; 3], x: [f64; 3]) -> (f64, f64) {
+    let h1 = t[1] - t[0];
+    let h2 = t[2] - t[1];
+    let (xm, x0, xp) = (x[0], x[1], x[2]);
+    // The derivatives of the parabola through the three points, at the middle one.
+    (
+        (h1 * h1 * (xp - x0) + h2 * h2 * (x0 - xm)) / (h1 * h2 * (h1 + h2)),
+        2.0 * (h1 * (xp - x0) - h2 * (x0 - xm)) / (h1 * h2 * (h1 + h2)),
+    )
 }
 
 #[cfg(test)]

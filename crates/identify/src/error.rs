@@ -124,6 +124,72 @@ pub enum IdentifyError {
     },
 }
 
+impl IdentifyError {
+    /// The error with what it names prefixed by `experiment {index}: ` (1-based), for errors
+    /// from one of several experiments identified or validated together.
+    pub fn in_experiment(self, index: usize) -> Self {
+        let prefix = |s: String| format!("experiment {index}: {s}");
+        match self {
+            IdentifyError::LengthMismatch {
+                what,
+                expected,
+                found,
+            } => IdentifyError::LengthMismatch {
+                what: prefix(what),
+                expected,
+                found,
+            },
+            IdentifyError::NonFinite {
+                what,
+                index: i,
+                value,
+            } => IdentifyError::NonFinite {
+                what: prefix(what),
+                index: i,
+                value,
+            },
+            IdentifyError::TooFewSamples {
+                what,
+                needed,
+                found,
+            } => IdentifyError::TooFewSamples {
+                what: prefix(what),
+                needed,
+                found,
+            },
+            IdentifyError::RankDeficient { what, rank, needed } => IdentifyError::RankDeficient {
+                what: prefix(what),
+                rank,
+                needed,
+            },
+            IdentifyError::InvalidArgument {
+                what,
+                value,
+                expected,
+            } => IdentifyError::InvalidArgument {
+                what: prefix(what),
+                value,
+                expected,
+            },
+            IdentifyError::Uninformative {
+                what,
+                found,
+                expected,
+            } => IdentifyError::Uninformative {
+                what: prefix(what),
+                found,
+                expected,
+            },
+            IdentifyError::OutOfMemory { what, bytes } => IdentifyError::OutOfMemory {
+                what: prefix(what),
+                bytes,
+            },
+            // The others name their file, sample or problem already.
+            other => other,
+        }
+    }
+}
+
 impl fmt::Display for IdentifyError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

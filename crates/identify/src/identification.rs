@@ -1,4 +1,4 @@
-//! The whole least-squares identification of one experiment: processing, compression, base
+//! The whole least-squares identification of one or several experiments: processing, compression, base
 //! parameters, a check that the experiment excites every structural base parameter, OLS and
 //! (for noisy data) WLS.
 
@@ -11,7 +11,7 @@ use crate::error::IdentifyError;
 use crate::least_squares::{LeastSquaresEstimate, ordinary_least_squares, weighted_least_squares};
 use crate::parameter_layout::ParameterLayout;
 use crate::record::ExperimentRecord;
-use crate::signal_processing::{Processing, process_experiment};
+use crate::signal_processing::Processing;
 use crate::structural::structural_base_parameters;
 
 /// Options of [`identify`].
@@ -57,17 +57,63 @@ pub struct Identification {
 
 /// Identifies the base parameters of `model`'s arm from `record`. Torques with nothing to
 /// identify from (all zero, all constant) are refused before processing; doubtful data or
-/// estimates carry [`Identification::warnings`].
+/// estimates carry [`Identification::warnings`]. One experiment of
+/// [`identify_experiments`].
 pub fn identify<const N: usize>(
     model: &Model<f64, N>,
     layout: &ParameterLayout,
     record: &ExperimentRecord,
     options: &IdentificationOptions,
 ) -> Result<Identification, IdentifyError> {
+    identify_experiments(model, layout, &[record], options)
+}
+
+/// Identifies from several experiments of the same arm at once: each is processed on its
+/// own (filters, differences, borders and decimation never run across the boundary between
+/// two records) and compressed as it is processed, then their equations are stacked (the
+/// compressed factors merged). Every record's torques are checked first; an error names
+/// the experiment (1-based) when there are several.
+pub fn identify_experiments<const N: usize>(
+    model: &Model<f64, N>,
+    layout: &ParameterLayout,
+    records: &[&ExperimentRecord],
+    options: &IdentificationOptions,
+) -> Result<Identification, IdentifyError> {
     options.limits.check()?;
-    let mut warnings = check_torques(record.require_tau("identification")?)?;
-    let data = process_experiment(model, layout, record, &options.processing)?;
-    let equations = CompressedEquations::new(&data);
+    if records.is_empty() {
+        return Err(IdentifyError::InvalidArgument {
+            what: "experiments".into(),
+            value: "none".into(),
+            expected: "at least one experiment record".into(),
+        });
+    }
+    let several = records.len() > 1;
+    let name = |i: usize, e: IdentifyError| {
+        if several { e.in_experiment(i + 1) } else { e }
+    };
+    let mut warnings = Vec::new();
+    for (i, record) in records.iter().enumerate() {
+        let tau = record
+            .require_tau("identification")
+            .map_err(|e| name(i, e))?;
+        let found = check_torques(tau).map_err(|e| name(i, e))?;
+        warnings.extend(found.into_iter().map(|mut w| {
+            if several {
+                w.message = format!("experiment {}: {}", i + 1, w.message);
+            }
+            w
+        }));
+    }
+    let mut equations: Option<CompressedEquations> = None;
+    for (i, record) in records.iter().enumerate() {
+        let part = CompressedEquations::from_experiment(model, layout, record, &options.processing)
+            .map_err(|e| name(i, e))?;
+        match &mut equations {
+            None => equations = Some(part),
+            Some(all) => all.merge(&part)?,
+        }
+    }
+    let equations = equations.expect("at least one experiment");
     let n = layout.count();
     let combined = equations.combined(None);
     let base = BaseParameters::new(combined.as_ref().subcols(0, n), layout, options.base)?;

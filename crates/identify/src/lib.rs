@@ -59,6 +59,7 @@ mod data_checks;
 mod decimation;
 mod differentiate;
 mod drive_terms;
+mod equation_stream;
 mod error;
 mod excitation_design;
 mod fourier_trajectory;
@@ -93,7 +94,7 @@ pub use excitation_design::{
     limit_violation, random_feasible_coefficients,
 };
 pub use fourier_trajectory::{Derivative, FourierTrajectory, basis};
-pub use identification::{Identification, IdentificationOptions, identify};
+pub use identification::{Identification, IdentificationOptions, identify, identify_experiments};
 pub use least_squares::{LeastSquaresEstimate, ordinary_least_squares, weighted_least_squares};
 pub use observation::{Motion, observation_matrix, stacked_torques};
 pub use parameter_layout::{ParameterClass, ParameterLayout};
@@ -108,7 +109,7 @@ pub use structural::{random_motion, structural_base_parameters};
 pub use transmission::Transmission;
 pub use validation::{
     ConsistencyReport, PredictionErrors, physical_consistency, prediction_errors,
-    prediction_errors_within,
+    prediction_errors_within, validate_experiments,
 };
 
 /// Re-exported so users name the same matrix types.

@@ -9,17 +9,29 @@ use std::ops::Range;
 use faer::{Col, Mat};
 use zerog_dynamics::Model;
 
-use crate::butterworth::ButterworthLowPass;
 use crate::decimation::Decimator;
-use crate::differentiate::central_differences;
+use crate::equation_stream::Signals;
 use crate::error::{IdentifyError, require};
 use crate::observation::{Motion, observation_matrix, thread_count};
 use crate::parameter_layout::ParameterLayout;
 use crate::record::ExperimentRecord;
 
-/// The processing of one experiment. Measured velocities and accelerations are used as they
-/// are when there is no position filter; otherwise (or when the record has none) they are
-/// central differences of the (filtered) positions.
+/// The processing of one experiment.
+///
+/// Which signals each step uses:
+/// - `position_filter` filters the positions `q` and, where the record has them, the
+///   measured velocities `qd` and accelerations `qdd` alike (the filtered derivative of a
+///   signal is the derivative of the filtered signal, so the three stay consistent);
+/// - measured `qd` and `qdd` are always used where given; a missing `qd` is the central
+///   difference of the (filtered) positions, a missing `qdd` that of the measured `qd` when
+///   there is one, else the second difference of the positions; differences drop one
+///   sample at each end;
+/// - `border` drops samples at both ends (after the filter, before the equations);
+/// - `decimation` filters every column of `W`, the torque and `qd` alike and keeps one sample
+///   in `decimation`;
+/// - `velocity_threshold` compares the (decimated) `|qd_j|` of each kept sample.
+///
+/// The torque `tau` is never filtered except by the decimation's anti-alias filter.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Processing {
     /// Zero-phase Butterworth on the positions: `(order, cutoff (Hz))`; `None` for none.
@@ -51,6 +63,27 @@ impl Default for Processing {
             decimation_filter_order: 8,
             velocity_threshold: None,
             uniform_tolerance: 1e-6,
+        }
+    }
+}
+
+impl Processing {
+    /// The processing of a held-out validation that does not depend on the training's
+    /// choices: the measured torque at every sample, with the position filter (and its
+    /// `border`) kept only because derivatives of positions need it; no decimation, no
+    /// row removal. Without a position filter, no border either.
+    pub fn for_validation(&self) -> Processing {
+        Processing {
+            position_filter: self.position_filter,
+            border: if self.position_filter.is_some() {
+                self.border
+            } else {
+                0
+            },
+            decimation: 1,
+            decimation_filter_order: self.decimation_filter_order,
+            velocity_threshold: None,
+            uniform_tolerance: self.uniform_tolerance,
         }
     }
 }
@@ -129,34 +162,7 @@ pub fn process_experiment<const N: usize>(
     record: &ExperimentRecord,
     processing: &Processing,
 ) -> Result<IdentificationData, IdentifyError> {
-    check_processing(processing)?;
-    let tau = record.require_tau("identification")?;
-    if record.dof() != N {
-        return Err(IdentifyError::LengthMismatch {
-            what: "experiment record (number of joints)".into(),
-            expected: N,
-            found: record.dof(),
-        });
-    }
-    let clock = record.clock_deviation();
-    let period = clock.period;
-    let filtering = processing.position_filter.is_some() || processing.decimation > 1;
-    let tolerance = processing.uniform_tolerance * period + clock.resolution;
-    if filtering && clock.largest > tolerance {
-        return Err(IdentifyError::InvalidArgument {
-            what: "sample times".into(),
-            value: format!(
-                "non-uniform: sample {} is {:.3e} s ({:.3e} periods) off the grid t0 + k·{period:.6e} s",
-                clock.index,
-                clock.largest,
-                clock.largest / period
-            ),
-            expected: format!(
-                "every stamp within {} periods of it (uniform_tolerance, plus {:.1e} s for the stamps' float rounding) for filtering and decimation",
-                processing.uniform_tolerance, clock.resolution
-            ),
-        });
-    }
+    let signals = Signals::new::<N>(record, processing)?;
     // W at the full rate, its decimated copy and the stacked equations (each 1/decimation of
     // it), before any is built.
     let cols = layout.count();
@@ -172,49 +178,16 @@ pub fn process_experiment<const N: usize>(
             N * record.len()
         )
     })?;
-    let rate = 1.0 / period;
-    // With filtering the record is on a uniform grid (checked above) and the filters assume
-    // it; differences on the grid rather than on the stamps keep the stamps' rounding (epoch
-    // clocks) out of the derivatives. Without, the stamps as they are, from t0.
-    let time: Vec<f64> = if filtering {
-        (0..record.len()).map(|k| k as f64 * period).collect()
-    } else {
-        let t0 = record.time()[0];
-        record.time().iter().map(|t| t - t0).collect()
-    };
-    let q: Vec<Vec<f64>> = match processing.position_filter {
-        Some((order, cutoff)) => {
-            let filter = ButterworthLowPass::new(order, cutoff, rate)?;
-            record.q().iter().map(|x| filter.filtfilt(x)).collect()
-        }
-        None => record.q().to_vec(),
-    };
-    let (qd, qdd, first) = match (record.qd(), record.qdd(), processing.position_filter) {
-        (Some(qd), Some(qdd), None) => (qd.to_vec(), qdd.to_vec(), 0),
-        _ => {
-            // Derive from the (filtered) positions; the result starts one sample later.
-            let (v, a): (Vec<_>, Vec<_>) = q.iter().map(|x| central_differences(&time, x)).unzip();
-            (v, a, 1)
-        }
-    };
-    let derived = qd[0].len();
-    let border = processing.border;
-    if derived <= 2 * border + 1 {
-        return Err(IdentifyError::TooFewSamples {
-            what: "experiment record after border trimming".into(),
-            needed: 2 * border + 2 + 2 * first,
-            found: record.len(),
-        });
-    }
-    // Samples kept, as indices of the record: the same ones for q, q̇, q̈ and τ.
-    let keep = first + border..first + derived - border;
-    let cut = |x: &[Vec<f64>], offset: usize| -> Vec<Vec<f64>> {
-        x.iter()
-            .map(|c| c[keep.start - offset..keep.end - offset].to_vec())
-            .collect()
-    };
-    let (q, qd, qdd) = (cut(&q, 0), cut(&qd, first), cut(&qdd, first));
-    let tau = cut(tau, 0);
+    let rate = signals.rate;
+    let keep = signals.keep.clone();
+    let mut motion = [Vec::new(), Vec::new(), Vec::new()];
+    signals.motion(keep.clone(), &mut motion);
+    let [q, qd, qdd] = motion;
+    let tau: Vec<Vec<f64>> = signals
+        .tau()
+        .iter()
+        .map(|c| c[keep.clone()].to_vec())
+        .collect();
     let w = observation_matrix(
         model,
         layout,
@@ -343,7 +316,7 @@ fn remove_slow_rows(
 }
 
 /// Checks the processing options that do not depend on the record.
-fn check_processing(processing: &Processing) -> Result<(), IdentifyError> {
+pub(crate) fn check_processing(processing: &Processing) -> Result<(), IdentifyError> {
     require(
         processing.decimation >= 1,
         "decimation factor",

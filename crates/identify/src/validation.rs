@@ -7,8 +7,12 @@ use zerog_dynamics::nalgebra::{SVector, SymmetricEigen};
 use zerog_dynamics::{Model, Workspace, mass_matrix};
 
 use crate::data_checks::{IdentifyLimits, IdentifyWarning, check_validation};
+use crate::equation_stream::{ChunkSink, Signals, stream_equations};
+use crate::error::IdentifyError;
+use crate::parameter_layout::ParameterLayout;
 use crate::random::SplitMix64;
-use crate::signal_processing::IdentificationData;
+use crate::record::ExperimentRecord;
+use crate::signal_processing::{IdentificationData, Processing};
 
 /// Torque prediction errors.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,36 +50,54 @@ pub fn prediction_errors_within(
             }
         }
     }
-    let (mut total_e, mut total_t) = (0.0, 0.0);
-    let mut joint_rms = Vec::new();
-    let mut joint_relative = Vec::new();
-    let mut reference = Vec::new();
+    let (mut e2, mut t2) = (Vec::new(), Vec::new());
     for rows in &data.joint_rows {
-        let (mut e2, mut t2) = (0.0, 0.0);
+        let (mut e, mut t) = (0.0, 0.0);
         for i in rows.clone() {
-            e2 += (data.tau[i] - predicted[i]).powi(2);
-            t2 += data.tau[i].powi(2);
+            e += (data.tau[i] - predicted[i]).powi(2);
+            t += data.tau[i].powi(2);
         }
-        // A relative error against a zero reference is undefined, not 0: NaN, with a warning.
-        joint_rms.push(if rows.is_empty() {
-            f64::NAN
-        } else {
-            (e2 / rows.len() as f64).sqrt()
-        });
-        joint_relative.push(if t2 > 0.0 { (e2 / t2).sqrt() } else { f64::NAN });
-        reference.push(t2.sqrt());
-        total_e += e2;
-        total_t += t2;
+        e2.push(e);
+        t2.push(t);
     }
+    let rows: Vec<usize> = data.joint_rows.iter().map(|r| r.len()).collect();
+    errors_from_sums(&e2, &t2, &rows, limits)
+}
+
+/// The errors from per joint `Σe²`, `Στ²` and row counts.
+fn errors_from_sums(
+    e2: &[f64],
+    t2: &[f64],
+    rows: &[usize],
+    limits: &IdentifyLimits,
+) -> PredictionErrors {
+    // A relative error against a zero reference is undefined, not 0: NaN, with a warning.
+    let joint_rms = e2
+        .iter()
+        .zip(rows)
+        .map(|(e, m)| {
+            if *m == 0 {
+                f64::NAN
+            } else {
+                (e / *m as f64).sqrt()
+            }
+        })
+        .collect();
+    let joint_relative = e2
+        .iter()
+        .zip(t2)
+        .map(|(e, t)| if *t > 0.0 { (e / t).sqrt() } else { f64::NAN })
+        .collect();
+    let reference: Vec<f64> = t2.iter().map(|t| t.sqrt()).collect();
+    let (total_e, total_t) = (e2.iter().sum::<f64>(), t2.iter().sum::<f64>());
     let global_relative = if total_t > 0.0 {
         (total_e / total_t).sqrt()
     } else {
         f64::NAN
     };
-    let rows: Vec<usize> = data.joint_rows.iter().map(|r| r.len()).collect();
     PredictionErrors {
         warnings: check_validation(
-            &rows,
+            rows,
             &reference,
             global_relative,
             limits.max_validation_error,
@@ -83,6 +105,92 @@ pub fn prediction_errors_within(
         joint_rms,
         joint_relative,
         global_relative,
+    }
+}
+
+/// Errors of the torques predicted by the full parameter vector `x` on held-out
+/// `records` taken together (their squared errors and torques summed per joint), each
+/// processed on its own by `processing`, streamed in chunks (no `W` in memory). For the
+/// measured torque at every sample, whatever the training's decimation and row removal,
+/// pass [`Processing::for_validation`] of the training processing; the training processing
+/// itself gives the errors on the equations the estimate was fitted to (fewer, slower rows
+/// removed, decimated), which move with those options.
+pub fn validate_experiments<const N: usize>(
+    model: &Model<f64, N>,
+    layout: &ParameterLayout,
+    records: &[&ExperimentRecord],
+    processing: &Processing,
+    x: &[f64],
+    limits: &IdentifyLimits,
+) -> Result<PredictionErrors, IdentifyError> {
+    limits.check()?;
+    if x.len() != layout.count() {
+        return Err(IdentifyError::LengthMismatch {
+            what: "parameter vector for validation".into(),
+            expected: layout.count(),
+            found: x.len(),
+        });
+    }
+    if records.is_empty() {
+        return Err(IdentifyError::InvalidArgument {
+            what: "held-out experiments".into(),
+            value: "none".into(),
+            expected: "at least one experiment record".into(),
+        });
+    }
+    let columns: Vec<Vec<f64>> = (0..N)
+        .map(|j| layout.row_columns(j).iter().map(|&c| x[c]).collect())
+        .collect();
+    let (mut e2, mut t2, mut rows) = (vec![0.0; N], vec![0.0; N], vec![0; N]);
+    for (i, record) in records.iter().enumerate() {
+        let name = |e: IdentifyError| {
+            if records.len() > 1 {
+                e.in_experiment(i + 1)
+            } else {
+                e
+            }
+        };
+        let signals = Signals::new::<N>(record, processing).map_err(name)?;
+        let make = || ErrorSums {
+            x: &columns,
+            e2: vec![0.0; N],
+            t2: vec![0.0; N],
+            rows: vec![0; N],
+        };
+        for sums in stream_equations(model, layout, &signals, processing, &make).map_err(name)? {
+            for j in 0..N {
+                e2[j] += sums.e2[j];
+                t2[j] += sums.t2[j];
+                rows[j] += sums.rows[j];
+            }
+        }
+    }
+    Ok(errors_from_sums(&e2, &t2, &rows, limits))
+}
+
+/// Per joint sums of squared prediction errors and torques over the streamed chunks.
+struct ErrorSums<'a> {
+    /// Per joint, the parameters of its row's columns.
+    x: &'a [Vec<f64>],
+    e2: Vec<f64>,
+    t2: Vec<f64>,
+    rows: Vec<usize>,
+}
+
+impl ChunkSink for ErrorSums<'_> {
+    fn absorb(&mut self, joint: usize, equations: faer::MatRef<'_, f64>) {
+        let x = &self.x[joint];
+        let tau = equations.col(x.len());
+        for i in 0..equations.nrows() {
+            let predicted: f64 = x
+                .iter()
+                .enumerate()
+                .map(|(c, v)| equations[(i, c)] * v)
+                .sum();
+            self.e2[joint] += (tau[i] - predicted).powi(2);
+            self.t2[joint] += tau[i].powi(2);
+        }
+        self.rows[joint] += equations.nrows();
     }
 }
 
