@@ -299,7 +299,8 @@ _Parameters = Union[Literal["ols", "wls"], Model, _Array, None]
 
 @final
 class Experiment:
-    """An identification experiment: time (T,), q and optionally tau, qd, qdd (T, dof)."""
+    """An identification experiment: time (T,), q and optionally tau, qd, qdd (T, dof).
+    Measured qd and qdd are used wherever given; missing ones are central differences."""
 
     def __new__(
         cls, time: _Array, q: _Array, tau: Optional[_Array] = None, qd: Optional[_Array] = None,
@@ -438,10 +439,19 @@ class Identification:
     def consistent(self, prior: Optional[Model] = None, *, prior_weight: float = 1e-6) -> ConsistentEstimate: ...
     def model(self, estimate: _Parameters = None, prior: Optional[Model] = None) -> Model: ...
     def validate(
-        self, experiment: Experiment, parameters: _Parameters = None, *, max_relative_error: Optional[float] = None
+        self, experiments: Union[Experiment, Sequence[Experiment]], parameters: _Parameters = None, *,
+        max_relative_error: Optional[float] = None,
     ) -> PredictionErrors:
-        """``max_relative_error`` (default: ``limits["max_validation_error"]``, 1.0): a global
+        """Against the measured torque at every held-out sample (one experiment or several,
+        pooled): the position filter (and its border) only, no decimation, no row removal.
+        ``max_relative_error`` (default: ``limits["max_validation_error"]``, 1.0): a global
         relative error above it carries the warning ``"validation_error_high"``."""
+    def validate_processed(
+        self, experiments: Union[Experiment, Sequence[Experiment]], parameters: _Parameters = None, *,
+        max_relative_error: Optional[float] = None,
+    ) -> PredictionErrors:
+        """As ``validate``, on equations processed exactly like the training ones (decimation
+        and velocity-threshold row removal included)."""
     def predict(self, experiment: Experiment, parameters: _Parameters = None) -> List[Tuple[_F64, _F64]]: ...
 
 @final
@@ -473,14 +483,16 @@ class ExcitationDesign:
     def reference(self) -> FourierTrajectory: ...
 
 def identify(
-    model: Model, experiment: Experiment, *, position_filter: Optional[Tuple[int, float]] = None,
+    model: Model, experiment: Union[Experiment, Sequence[Experiment]], *, position_filter: Optional[Tuple[int, float]] = None,
     border: int = 0, decimation: int = 1, decimation_filter_order: int = 8,
     velocity_threshold: Optional[Sequence[float]] = None, rank_tolerance: Optional[float] = None,
     torque_offsets: bool = False, check_excitation: bool = True,
     max_condition: Optional[float] = None, min_rows_per_parameter: Optional[float] = None,
     max_relative_residual: Optional[float] = None, max_validation_error: Optional[float] = None,
 ) -> Identification:
-    """Raises ``IdentifyError`` for torques all zero or all constant, or fewer equations than
+    """Several experiments (a list) are each processed on their own and their equations
+    stacked. Measured ``qd``/``qdd`` are used wherever given (filtered like ``q`` with a
+    position filter). Raises ``IdentifyError`` for torques all zero or all constant, or fewer equations than
     base parameters; ``MemoryError`` (with the size) when the experiment does not fit in memory.
     The limits (``None``: defaults 1e7, 20, 0.5, 1.0; ``inf`` switches one off) set when
     ``Identification.warnings`` flags the result."""

@@ -184,7 +184,9 @@ def test_repeated_or_backward_time_names_the_sample():
 
 def test_an_experiment_too_large_for_memory_is_a_memory_error():
     # The issue's case: 10^6 samples of q only under a 2 GB address-space cap, where W alone
-    # needs 3.7 GB. In a child process, so the cap does not reach this one.
+    # needs 3.7 GB. identify streams its equations (W never exists) so it succeeds; predict,
+    # which returns every processed row, materialises W and is refused with the size. In a
+    # child process, so the cap does not reach this one.
     code = textwrap.dedent(
         """
         import resource, numpy as np, zerog
@@ -193,8 +195,11 @@ def test_an_experiment_too_large_for_memory_is_a_memory_error():
         t = np.arange(n) * 1e-3
         q = np.sin(np.outer(t, np.arange(1, 7)))
         tau = np.cos(np.outer(t, np.arange(1, 7)))
+        experiment = zerog.Experiment(t, q, tau)
+        identification = zerog.identify(zerog.Model.default_robot(), experiment, check_excitation=False)
+        assert identification.rows == 6 * (n - 2), identification.rows
         try:
-            zerog.identify(zerog.Model.default_robot(), zerog.Experiment(t, q, tau), check_excitation=False)
+            identification.predict(experiment)
         except MemoryError as e:
             print("MemoryError:", e)
         """

@@ -16,8 +16,8 @@ use zerog_identify::{
     ExcitationLimits, ExcitationOptions, ExperimentRecord, Identification, IdentificationOptions,
     IdentifyError as RustIdentifyError, IdentifyLimits, IdentifyWarning, LeastSquaresEstimate,
     ParameterLayout, Processing, SplitMix64, design_excitation, physical_consistency,
-    physically_consistent_estimate, prediction_errors_within, process_experiment,
-    random_feasible_coefficients, structural_base_parameters,
+    physically_consistent_estimate, process_experiment, random_feasible_coefficients,
+    structural_base_parameters, validate_experiments,
 };
 
 use crate::arrays::{input, shape_str};
@@ -156,7 +156,9 @@ fn array<'py>(py: Python<'py>, v: &[f64]) -> Py<PyArray1<f64>> {
 
 /// An identification experiment: sample times and joint positions, and where measured the
 /// velocities, accelerations and torques; checked once when built (finite values, increasing
-/// time, every signal as long as `time`).
+/// time, every signal as long as `time`). Measured `qd` and `qdd` are used by `identify`
+/// wherever given (filtered like `q` when a position filter is set); a missing `qd` is the
+/// central difference of `q`, a missing `qdd` that of the measured `qd` (or of `q`).
 #[pyclass(module = "zerog", name = "Experiment", frozen)]
 pub struct PyExperiment {
     record: ExperimentRecord,
@@ -187,6 +189,9 @@ impl PyExperiment {
             let dof = q.len();
             let mut record =
                 ExperimentRecord::new(t.values().to_vec(), q).map_err(identify_error)?;
+            let placeholder = || {
+                ExperimentRecord::new(vec![0.0, 1.0], vec![vec![0.0; 2]]).map_err(identify_error)
+            };
             let mut add = |obj: Option<&Bound<'_, PyAny>>,
                            name: &'static str,
                            with: fn(
@@ -202,7 +207,9 @@ impl PyExperiment {
                             s.len()
                         )));
                     }
-                    record = with(record.clone(), s).map_err(identify_error)?;
+                    // Moved, not cloned: a clone would hold the record twice at its peak.
+                    let taken = std::mem::replace(&mut record, placeholder()?);
+                    record = with(taken, s).map_err(identify_error)?;
                 }
                 Ok(())
             };
@@ -338,6 +345,60 @@ impl PyExperiment {
                 .collect::<String>()
         )
     }
+}
+
+/// One `Experiment` or a sequence of them (`what` names the argument), each of `dof` joints.
+fn experiment_list<'py>(
+    obj: &Bound<'py, PyAny>,
+    what: &str,
+    dof: usize,
+) -> PyResult<Vec<PyRef<'py, PyExperiment>>> {
+    let single = obj.cast::<PyExperiment>().is_ok();
+    let list: Vec<PyRef<'py, PyExperiment>> = if let Ok(one) = obj.cast::<PyExperiment>() {
+        vec![one.borrow()]
+    } else {
+        let items = obj.try_iter().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "{what}: expected an Experiment or a list of Experiments, got {}",
+                obj.get_type()
+                    .name()
+                    .map_or_else(|_| "?".into(), |n| n.to_string())
+            ))
+        })?;
+        let mut list = Vec::new();
+        for (i, item) in items.enumerate() {
+            let item = item?;
+            let e = item.cast::<PyExperiment>().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "{what}[{i}]: expected an Experiment, got {}",
+                    item.get_type()
+                        .name()
+                        .map_or_else(|_| "?".into(), |n| n.to_string())
+                ))
+            })?;
+            list.push(e.borrow());
+        }
+        list
+    };
+    if list.is_empty() {
+        return Err(PyValueError::new_err(format!(
+            "{what}: expected at least one Experiment, got an empty list"
+        )));
+    }
+    for (i, e) in list.iter().enumerate() {
+        if e.record.dof() != dof {
+            let name = if single {
+                what.to_string()
+            } else {
+                format!("{what}[{i}]")
+            };
+            return Err(PyValueError::new_err(format!(
+                "{name}: {} joints, expected {dof} like the model",
+                e.record.dof()
+            )));
+        }
+    }
+    Ok(list)
 }
 
 /// A least-squares estimate of the base parameters.
@@ -526,6 +587,37 @@ impl PyIdentification {
         Ok(a.values().to_vec())
     }
 
+    /// The errors of `parameters` on `experiments` processed by `processing`, streamed.
+    fn validate_with(
+        &self,
+        py: Python<'_>,
+        experiments: &Bound<'_, PyAny>,
+        parameters: Option<&Bound<'_, PyAny>>,
+        max_relative_error: Option<f64>,
+        processing: &Processing,
+    ) -> PyResult<PyPredictionErrors> {
+        let limits = IdentifyLimits {
+            max_validation_error: max_relative_error.unwrap_or(self.limits.max_validation_error),
+            ..self.limits
+        };
+        limits.check().map_err(identify_error)?;
+        let x = self.full_vector(parameters)?;
+        let held_out = experiment_list(experiments, "experiments", self.model.dof())?;
+        let records: Vec<&ExperimentRecord> = held_out.iter().map(|e| &e.record).collect();
+        let (model, layout) = (&*self.model, &self.layout);
+        let e = py
+            .detach(|| {
+                with_compiled!(model, m => validate_experiments(m, layout, &records, processing, &x, &limits))
+            })
+            .map_err(identify_error)?;
+        Ok(PyPredictionErrors {
+            joint_rms: array(py, &e.joint_rms),
+            joint_relative: array(py, &e.joint_relative),
+            global_relative: e.global_relative,
+            warnings: warnings(&e.warnings),
+        })
+    }
+
     /// `experiment` processed like the identification experiment.
     fn process(
         &self,
@@ -701,34 +793,42 @@ impl PyIdentification {
     }
 
     /// Prediction errors of `parameters` ("ols", "wls", a Model, or a full parameter vector)
-    /// on `experiment` (held-out data), processed like the identification experiment. A
-    /// relative error against an all-zero torque is NaN (undefined) with a warning; a global
-    /// relative error above `max_relative_error` (default: this identification's
-    /// `limits["max_validation_error"]`) carries the warning `"validation_error_high"`.
-    #[pyo3(signature = (experiment, parameters=None, *, max_relative_error=None))]
+    /// on `experiments` (held-out data: one Experiment or a list, their errors pooled per
+    /// joint), against the measured torque at every sample whatever the training's
+    /// decimation and velocity threshold: the position filter (and its border) is applied
+    /// only where derivatives need it; `validate_processed` gives the errors on equations
+    /// processed exactly like the training ones. A relative error against an all-zero torque
+    /// is NaN (undefined) with a warning; a global relative error above `max_relative_error`
+    /// (default: this identification's `limits["max_validation_error"]`) carries the warning
+    /// `"validation_error_high"`.
+    #[pyo3(signature = (experiments, parameters=None, *, max_relative_error=None))]
     fn validate(
         &self,
         py: Python<'_>,
-        experiment: PyRef<'_, PyExperiment>,
+        experiments: &Bound<'_, PyAny>,
         parameters: Option<&Bound<'_, PyAny>>,
         max_relative_error: Option<f64>,
     ) -> PyResult<PyPredictionErrors> {
         guard(|| {
-            let limits = IdentifyLimits {
-                max_validation_error: max_relative_error
-                    .unwrap_or(self.limits.max_validation_error),
-                ..self.limits
-            };
-            limits.check().map_err(identify_error)?;
-            let x = self.full_vector(parameters)?;
-            let data = self.process(py, &experiment)?;
-            let e = prediction_errors_within(&data, &x, &limits);
-            Ok(PyPredictionErrors {
-                joint_rms: array(py, &e.joint_rms),
-                joint_relative: array(py, &e.joint_relative),
-                global_relative: e.global_relative,
-                warnings: warnings(&e.warnings),
-            })
+            let processing = self.processing.for_validation();
+            self.validate_with(py, experiments, parameters, max_relative_error, &processing)
+        })
+    }
+
+    /// As `validate`, with the held-out experiments processed exactly like the training ones
+    /// (its decimation and velocity-threshold row removal too): the errors on the kind of
+    /// equations the estimate was fitted to, which move with those options.
+    #[pyo3(signature = (experiments, parameters=None, *, max_relative_error=None))]
+    fn validate_processed(
+        &self,
+        py: Python<'_>,
+        experiments: &Bound<'_, PyAny>,
+        parameters: Option<&Bound<'_, PyAny>>,
+        max_relative_error: Option<f64>,
+    ) -> PyResult<PyPredictionErrors> {
+        guard(|| {
+            let processing = self.processing.clone();
+            self.validate_with(py, experiments, parameters, max_relative_error, &processing)
         })
     }
 
@@ -783,10 +883,14 @@ impl PyIdentification {
     }
 }
 
-/// Identifies the base parameters of `model`'s arm from `experiment`: processing (optional
-/// zero-phase position filter, border trimming, decimation with parallel filtering, per-joint
-/// removal of rows slower than `velocity_threshold`), base parameters by column-pivoted QR,
-/// OLS and WLS. With `check_excitation` the experiment must excite every structural base
+/// Identifies the base parameters of `model`'s arm from `experiment`, one Experiment or a
+/// list of them (several files of one arm: each processed on its own, filters and
+/// differences never running across the boundary between two, then their equations
+/// stacked): processing (optional zero-phase position filter on `q` and on the measured `qd`,
+/// `qdd`, which are used wherever given, the missing ones central differences; border
+/// trimming; decimation with parallel filtering of `W` and `tau`; per-joint removal of rows
+/// slower than `velocity_threshold`), streamed in chunks so `W` is never held in memory,
+/// base parameters by column-pivoted QR, OLS and WLS. With `check_excitation` the experiment must excite every structural base
 /// parameter. Torques all zero or all constant are refused; the limits (`None`: the
 /// documented defaults) set when `Identification.warnings` flags the result.
 #[pyfunction]
@@ -798,7 +902,7 @@ impl PyIdentification {
 pub(crate) fn identify(
     py: Python<'_>,
     model: PyRef<'_, PyModel>,
-    experiment: PyRef<'_, PyExperiment>,
+    experiment: &Bound<'_, PyAny>,
     position_filter: Option<(i64, f64)>,
     border: i64,
     decimation: i64,
@@ -823,12 +927,7 @@ pub(crate) fn identify(
         };
         limits.check().map_err(identify_error)?;
         let dof = model.inner.dof();
-        if experiment.record.dof() != dof {
-            return Err(PyValueError::new_err(format!(
-                "experiment: {} joints, expected {dof} like the model",
-                experiment.record.dof()
-            )));
-        }
+        let experiments = experiment_list(experiment, "experiment", dof)?;
         let drive = DriveTerms {
             torque_offsets,
             ..DriveTerms::none()
@@ -854,10 +953,11 @@ pub(crate) fn identify(
             check_excitation,
             limits,
         };
-        let (inner, record) = (&*model.inner, &experiment.record);
+        let inner = &*model.inner;
+        let records: Vec<&ExperimentRecord> = experiments.iter().map(|e| &e.record).collect();
         let result = py
             .detach(|| {
-                with_compiled!(inner, m => zerog_identify::identify(m, &layout, record, &options))
+                with_compiled!(inner, m => zerog_identify::identify_experiments(m, &layout, &records, &options))
             })
             .map_err(identify_error)?;
         Ok(PyIdentification {

@@ -71,6 +71,39 @@ MAX_URDF_BYTES = 64 * 2**20
 MAX_GAINS_BYTES = 2**20
 
 
+@dataclass(frozen=True)
+class IdentificationSettings:
+    """The bench's processing of its identification record, named in one place.
+
+    The excitation's harmonics reach 5 w_f (0.4 Hz at 0.5 rad/s): a 5 Hz zero-phase filter
+    removes the encoder's quantisation noise before differentiation, 100 Hz (decimation by
+    10 of the 1 kHz record) keeps far more than that bandwidth, 0.5 s at each end drops the
+    filters' start-up, and rows below 0.02 rad/s leave out the dry friction's stick-slip.
+    """
+
+    #: Zero-phase Butterworth on the positions: (order, cutoff [Hz]).
+    position_filter: Tuple[int, float] = (4, 5.0)
+    #: Samples dropped at each end after the position filter.
+    border: int = 500
+    #: Keep one sample in this many, after the anti-alias filter.
+    decimation: int = 10
+    #: Per joint, rows slower than this [rad/s] leave that joint's equations.
+    velocity_threshold: float = 0.02
+
+    def identify_options(self, dof: int) -> Dict[str, Any]:
+        """The keyword arguments of :func:`zerog.identify` for an arm of `dof` joints."""
+        return {
+            "position_filter": self.position_filter,
+            "border": self.border,
+            "decimation": self.decimation,
+            "velocity_threshold": [self.velocity_threshold] * dof,
+        }
+
+
+#: The processing of the bench's identification record.
+IDENTIFICATION = IdentificationSettings()
+
+
 @dataclass
 class BenchOptions:
     """What a user chooses (the command line's options)."""
@@ -242,6 +275,9 @@ class BenchResult:
     timings: Dict[str, float]
     warnings: List[str] = field(default_factory=list)
     ranking: Dict[str, List[List[str]]] = field(default_factory=dict)
+    #: Held-out validation against the measured torque at every sample (``validation`` is on
+    #: equations processed like the training ones).
+    validation_all_samples: Dict[str, Any] = field(default_factory=dict)
     verdict: str = ""
     claims: List[Dict[str, Any]] = field(default_factory=list)
     report_path: Optional[Path] = None
@@ -386,25 +422,17 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
     start = clock()
     experiment = Experiment.from_record(excitation_path)
     held_out_experiment = Experiment.from_record(validation_path)
-    # The excitation's harmonics reach 5 w_f (0.4 Hz at 0.5 rad/s): a 5 Hz zero-phase filter
-    # removes the encoder's quantisation noise before differentiation, 100 Hz (decimation by
-    # 10) keeps far more than that bandwidth, 0.5 s at each end drops the filters' start-up,
-    # and rows below 0.02 rad/s leave out the dry friction's stick-slip.
-    identification = identify(
-        model,
-        experiment,
-        position_filter=(4, 5.0),
-        border=500,
-        decimation=10,
-        velocity_threshold=[0.02] * dof,
-    )
+    identification = identify(model, experiment, **IDENTIFICATION.identify_options(dof))
     consistent = identification.consistent(model)
-    validation = {
-        "ols": identification.validate(held_out_experiment, "ols"),
-        "consistent": identification.validate(held_out_experiment, consistent.model),
-    }
+    estimates: Dict[str, Any] = {"ols": "ols", "consistent": consistent.model}
     if identification.wls is not None:
-        validation["wls"] = identification.validate(held_out_experiment, "wls")
+        estimates["wls"] = "wls"
+    # Both validations: against the held-out torque at every sample (independent of the
+    # training's decimation and row removal), and on equations processed like the training
+    # ones. The bench's stop and its warnings use the processed one, the fitted equations'
+    # kind, so a comparison stops only on what the estimate was fitted to.
+    validation_all_samples = {k: identification.validate(held_out_experiment, v) for k, v in estimates.items()}
+    validation = {k: identification.validate_processed(held_out_experiment, v) for k, v in estimates.items()}
     _stop_on_doubtful_data(identification, validation)
     predicted = identification.predict(held_out_experiment, consistent.model)
     consistency = physical_consistency(consistent.model, 1000, o.seed)
@@ -472,6 +500,7 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
         identification=identification,
         consistent=consistent,
         validation=validation,
+        validation_all_samples=validation_all_samples,
         predicted=predicted,
         consistency=consistency,
         gains=gains,

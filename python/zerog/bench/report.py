@@ -202,6 +202,11 @@ def summary(result: BenchResult) -> Dict[str, Any]:
                     "joint_rms": np.asarray(v.joint_rms).tolist()}
                 for k, v in result.validation.items()
             },
+            "validation_all_samples": {
+                k: {"global_relative": v.global_relative, "joint_relative": np.asarray(v.joint_relative).tolist(),
+                    "joint_rms": np.asarray(v.joint_rms).tolist()}
+                for k, v in result.validation_all_samples.items()
+            },
             "consistency": {
                 "consistent": result.consistency["consistent"],
                 "smallest_mass_matrix_eigenvalue": result.consistency["smallest_mass_matrix_eigenvalue"],
@@ -331,11 +336,17 @@ def markdown(result: BenchResult, figures: List[str]) -> str:
         ],
     )
     lines += ["### Held-out validation (relative torque error ‖e_j‖/‖τ_j‖)", ""]
+    lines += [
+        "On equations processed like the training ones (decimated, slow rows removed), then "
+        "against the measured torque at every held-out sample (position filter only):",
+        "",
+    ]
     lines += _table(
-        ["estimate", "global"] + joints,
+        ["estimate", "equations", "global"] + joints,
         [
-            [k, _g(v.global_relative)] + [_g(x) for x in v.joint_relative]
-            for k, v in result.validation.items()
+            [k, kind, _g(v.global_relative)] + [_g(x) for x in v.joint_relative]
+            for kind, table in (("processed", result.validation), ("every sample", result.validation_all_samples))
+            for k, v in table.items()
         ],
     )
     lines += ["## Plant and gains", ""]
