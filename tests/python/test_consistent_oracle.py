@@ -1,7 +1,7 @@
 """clarabel as an outside oracle for zerog's physically consistent estimate.
 
 zerog solves the physically consistent fit (crates/identify/src/physically_consistent.rs) with
-its own log-barrier interior-point method, because clarabel's Rust PSD cones need a system
+its own primal-dual interior-point method, because clarabel's Rust PSD cones need a system
 BLAS/LAPACK. Here the PyPI clarabel wheel (BLAS/LAPACK from SciPy) solves the very same conic
 program, built from nothing but ``ident.compressed()`` and the prior model:
 
@@ -28,10 +28,11 @@ What is checked, and why those tolerances (f is the objective relative to ||tau|
 
 - the oracle is trusted only at status Solved, with its gap below CLARABEL_TOL; its dual
   objective L is a lower bound on the optimum f*;
-- zerog stops when the barrier's duality gap m/t is below its relative_gap of ||tau||^2
-  (ZEROG_GAP = 1e-10), so f_zerog - f* <= 1e-10: asserted against clarabel's L, the
-  independent lower bound; and clarabel's optimum may not be worse than zerog's beyond its own
-  tolerance. Relative to f* (about 1.2e-5 here) this is an agreement of about 1e-5;
+- zerog stops when its duality gap (its objective minus its own dual bound) is below
+  relative_gap (ZEROG_GAP = 1e-6) times the reference objective f_ref, the unconstrained
+  optimum of f (floored at 1e-8), so f_zerog - f* <= 1e-6 f_ref: asserted against clarabel's
+  L, the independent lower bound; and clarabel's optimum may not be worse than zerog's beyond
+  its own tolerance. Since f* >= f_ref, this is an agreement of 1e-6 of the objective;
 - the problem is strongly convex in the metric M = A^T A + w I, so every feasible y has
   f(y) - f* >= ||y - y*||_M^2: the two solutions are at most
   B = sqrt(f_zerog - L) + sqrt(f_clarabel - L) apart in that norm, and each parameter at most
@@ -39,12 +40,14 @@ What is checked, and why those tolerances (f is the objective relative to ||tau|
   the directions the data cannot see so loosely (cond(M) ~ 1e7) that, with both solvers within
   their stopping rules, Ia2 may be 7.3 in one and 2.7 kg m^2 in the other (its bound: 18) while
   the predicted torques agree to ~1e-7 of ||tau||; with w = 1e-2 the parameters agree to ~1e-3;
-- both solutions are feasible: zerog strictly (a barrier method), clarabel to FEASIBILITY;
+- both solutions are feasible: zerog strictly (its iterates stay interior), clarabel to
+  FEASIBILITY;
 - the oracle's checks reject a perturbed zerog solution (test_the_oracle_rejects_...).
 
 The solvers' times are printed (no assertions on them).
 """
 import time
+from pathlib import Path
 
 import clarabel
 import numpy as np
@@ -53,12 +56,12 @@ import scipy.sparse as sparse
 
 import zerog
 
-# ConsistentOptions::default().relative_gap, the stopping rule behind ident.consistent().
-ZEROG_GAP = 1e-10
-# The barrier point is centred only to a Newton decrement^2/2 < 1e-9, which adds to m/t a
-# relative O(decrement / sqrt(m)) ~ 1e-5 (Nesterov's bound for self-concordant barriers):
-# 1 % covers it with room to spare.
-CENTRING = 1.01
+# ConsistentOptions::default().relative_gap, the stopping rule behind ident.consistent(): the
+# duality gap (zerog's objective minus its dual's lower bound) relative to the reference
+# objective, the unconstrained optimum of f floored at 1e-8 of ||tau||^2 (consistent_problem).
+ZEROG_GAP = 1e-6
+# The objective and the bound are sums of O(1) terms in float64 (relative to ||tau||^2).
+ROUNDING_F = 1e-14
 # clarabel's gap and feasibility tolerances, tightened from the default 1e-8 so that the oracle
 # is a hundred times sharper than zerog's own stopping rule (it reaches them in ~16 steps).
 CLARABEL_TOL = 1e-12
@@ -120,8 +123,13 @@ def consistent_problem(ident, prior, prior_weight):
     tau_norm = np.linalg.norm(r)  # = ||tau||: the QR keeps the norm of the torque column
     a = big_r / scale
     weight = max(prior_weight, 1e-12)
+    metric = a.T @ a + weight * np.eye(n)
+    y0 = x_prior * scale / tau_norm
+    y_free = np.linalg.solve(metric, a.T @ (r / tau_norm) + weight * y0)
+    f_free = np.sum((a @ y_free - r / tau_norm) ** 2) + weight * np.sum((y_free - y0) ** 2)
     return {
         "R": big_r, "r": r, "a": a, "scale": scale, "tau_norm": tau_norm, "weight": weight,
+        "reference": max(f_free, 1e-8),
         "y0": x_prior * scale / tau_norm, "nonnegative": nonnegative, "links": prior.dof,
         # The metric of strong convexity, in y / ||tau||.
         "metric": a.T @ a + weight * np.eye(n),
@@ -192,7 +200,7 @@ def check_against_oracle(pb, x, x_oracle, oracle):
     """The objective and parameter bounds of the module docstring; returns what was measured."""
     lower = oracle.obj_val_dual
     f, f_oracle = objective(pb, x), objective(pb, x_oracle)
-    assert f - lower <= CENTRING * ZEROG_GAP + CLARABEL_TOL, (
+    assert f - lower <= ZEROG_GAP * pb["reference"] + CLARABEL_TOL + ROUNDING_F, (
         f"zerog's objective {f:.12e} is {f - lower:.3e} above clarabel's lower bound {lower:.12e}"
     )
     assert f_oracle - f <= CLARABEL_TOL, f"clarabel's optimum {f_oracle:.12e} is worse than {f:.12e}"
@@ -327,7 +335,8 @@ def test_zerog_matches_clarabel(identifications, model, case, prior_weight, caps
     nn_duals = np.array(oracle.z[-len(pb["nonnegative"]) :])
     active_bounds = [ident.parameter_names[pb["nonnegative"][i]] for i in np.flatnonzero(nn_duals > 1e-7)]
     if case == "inconsistent":
-        # The constraints cost a hundred times zerog's tolerance or more (~1e-7 of ||tau||^2).
+        # The constraints cost a hundred times zerog's tolerance or more (~1e-7 of ||tau||^2,
+        # against a tolerance of 1e-6 f_ref ~ 1e-11).
         # The unconstrained fit shows the truth's violations (link 6's pseudo-inertia, fc4 and
         # fv6 negative), both solutions repair them (feasibility, checked above), and the
         # friction bounds bind (convexity guarantees that some constraint the unconstrained
@@ -336,7 +345,7 @@ def test_zerog_matches_clarabel(identifications, model, case, prior_weight, caps
         # and does for some excitations (the design is seeded, but its SCP path moves with the
         # last bits of the regressor, so a change of the dynamics' rounding gives another
         # excitation: in one link 6 binds at both prior weights, in the next only at 1e-2).
-        assert constraint_cost > 1e2 * ZEROG_GAP
+        assert constraint_cost > 1e2 * ZEROG_GAP * pb["reference"]
         x_free = y_free * pb["tau_norm"] / pb["scale"]
         names = list(ident.parameter_names)
         assert smallest_eigenvalues(x_free, 6)[5] < 0
@@ -354,7 +363,7 @@ def test_zerog_matches_clarabel(identifications, model, case, prior_weight, caps
             f"iterations)\n  f/||tau||^2: zerog {m['f']:.12e}, clarabel {m['f_oracle']:.12e}, dual "
             f"{m['lower']:.12e}; zerog - clarabel {m['f'] - m['f_oracle']:.2e} (relative "
             f"{(m['f'] - m['f_oracle']) / m['f_oracle']:.1e}, allowed "
-            f"{(CENTRING * ZEROG_GAP + CLARABEL_TOL) / m['f_oracle']:.1e})\n  ||dy||_M {m['distance']:.2e} "
+            f"{(ZEROG_GAP * pb['reference'] + CLARABEL_TOL) / m['f_oracle']:.1e})\n  ||dy||_M {m['distance']:.2e} "
             f"<= {m['bound']:.2e}, worst parameter at {m['worst_ratio']:.2f} of its bound; torque "
             f"difference {m['torque_difference']:.1e} of ||tau||; largest parameter difference "
             f"{ident.parameter_names[worst]} {x[worst]:.6g} vs {x_oracle[worst]:.6g} ({relative[worst]:.1e})"
@@ -388,3 +397,116 @@ def test_the_oracle_rejects_a_wrong_solution(identifications, model):
     lighter[13 * 5] = 0.5 * j[:3, 3] @ np.linalg.solve(j[:3, :3], j[:3, 3])
     with pytest.raises(AssertionError, match="link 6 pseudo-inertia"):
         check_feasible(pb, lighter, "perturbed zerog")
+
+
+# ---------------------------------------------------------------------------------------------
+# Hard cases: real or realistic logs, where the barrier method zerog used before stalled. The
+# same kinds of data as crates/identify/tests/hard_cases.rs (built here in NumPy; Python's
+# identify has no coupled-drive column, so the TX40 runs with torque offsets only and the
+# wrist drive's inertia and friction are unmodelled torque). Each case returns the
+# identification, the prior and the prior weight; more cases are one entry of HARD_CASES.
+
+REPO = Path(__file__).resolve().parents[2]
+TX40 = REPO / "crates/identify/tests/data/staubli_tx40"
+PANDA_URDF = REPO / "crates/dynamics/tests/fixtures/urdf/panda.urdf"
+
+
+def tx40_identification():
+    """The real TX40 log as its README processes it (crates/identify/tests/support/tx40.rs):
+    joint side through the gear ratios and the coupled wrist, MDH offsets, 100 Hz position
+    filter, decimation to 50 Hz, slow rows removed; torque offsets identified."""
+    ratios = np.array([32.0, 32.0, 45.0, -48.0, 45.0, 32.0])
+    coupling = np.diag(ratios)
+    coupling[5, 4] = ratios[5]  # q_m = R q
+    q_motor = np.loadtxt(TX40 / "pos_read_data.csv", delimiter=",", skiprows=1)
+    tau_motor = np.loadtxt(TX40 / "curr_data.csv", delimiter=",", skiprows=1)
+    q = np.linalg.solve(coupling, q_motor.T).T + [0.0, -np.pi / 2, np.pi / 2, 0.0, 0.0, 0.0]
+    tau = tau_motor @ coupling  # tau = R^T tau_m, row by row
+    t = np.arange(len(q)) * 0.0002
+    model = zerog.Model.from_urdf(TX40 / "tx40_mdh_modified.urdf")
+    ident = zerog.identify(
+        model, zerog.Experiment(t, q, tau), position_filter=(4, 100.0), border=20, decimation=100,
+        velocity_threshold=[0.0501, 0.0501, 0.0750, 0.0716, 0.0559, 0.1222], torque_offsets=True,
+    )
+    return ident, model, 1e-6
+
+
+PANDA_DRIVE = [[0.30, 0.8, 0.9], [0.30, 0.9, 1.1], [0.25, 0.7, 0.6], [0.25, 0.8, 0.7], [0.10, 0.4, 0.25],
+               [0.10, 0.3, 0.2], [0.05, 0.3, 0.15]]
+PANDA_OFFSETS = [0.6, -1.2, 0.4, 0.9, -0.3, 0.2, -0.15]
+PANDA_CENTRE = np.array([0.0, 0.0, 0.0, -1.6, 0.0, 1.8, 0.0])
+PANDA_STRIBECK = np.array([2.5, 3.0, 2.0, 2.0, 0.8, 0.6, 0.5])  # N m, at speeds below ~0.08 rad/s
+PANDA_NOISE = np.array([0.4, 0.6, 0.3, 0.3, 0.08, 0.06, 0.04])
+
+
+def panda_identification(amplitude, seed, prior_scale=None, prior_weight=1e-6):
+    """A simulated Panda (the example-robot-data URDF): rigid body, armature, friction and
+    torque offsets of a truth, plus an unmodelled Stribeck hump and noise, on a 5-harmonic
+    0.1 Hz Fourier motion with the given peak excursions (small ones: poorly excited)."""
+    urdf = zerog.Model.from_urdf(PANDA_URDF, base="panda_link0", tip="panda_hand")
+    truth = urdf.copy()
+    p = truth.parameters.reshape(7, 13).copy()
+    p[:, 10:] = PANDA_DRIVE
+    truth.parameters = p.ravel()
+    truth.torque_offsets = PANDA_OFFSETS
+    rng = np.random.default_rng(seed)
+    w, harmonics, samples = 2 * np.pi * 0.1, 5, 3000
+    t = np.arange(samples) * 0.01
+    l = np.arange(1, harmonics + 1)
+    a, b = rng.normal(size=(7, harmonics)), rng.normal(size=(7, harmonics))
+    s, c = np.sin(np.outer(t, w * l)), np.cos(np.outer(t, w * l))
+    q = (s / (w * l)) @ a.T - (c / (w * l)) @ b.T
+    k = np.asarray(amplitude) / np.abs(q).max(axis=0)
+    q = PANDA_CENTRE + q * k
+    qd = (c @ a.T + s @ b.T) * k
+    qdd = ((-s * w * l) @ a.T + (c * w * l) @ b.T) * k
+    tau = truth.inverse_dynamics(q, qd, qdd)
+    tau += PANDA_STRIBECK * np.exp(-((qd / 0.08) ** 2)) * np.sign(qd)
+    tau += rng.normal(size=tau.shape) * PANDA_NOISE
+    prior = urdf.copy()
+    if prior_scale is not None:
+        p = prior.parameters.reshape(7, 13).copy()
+        p[:, [0, 4, 5, 6, 7, 8, 9]] *= prior_scale[0]
+        p[:, 1:4] *= prior_scale[1]
+        prior.parameters = p.ravel()
+    ident = zerog.identify(prior, zerog.Experiment(t, q, tau, qd=qd, qdd=qdd), torque_offsets=True)
+    return ident, prior, prior_weight
+
+
+WELL_EXCITED = [1.2, 0.8, 1.2, 0.9, 1.5, 1.0, 1.5]
+POORLY_EXCITED = [1.0, 0.5, 0.8, 0.4, 0.03, 0.025, 0.03]
+HARD_CASES = {
+    "tx40_real_offsets": tx40_identification,
+    "panda_offsets_stribeck": lambda: panda_identification(WELL_EXCITED, 11),
+    "panda_offsets_stribeck_poorly_excited": lambda: panda_identification(POORLY_EXCITED, 12),
+    "panda_poorly_excited_wrong_prior": lambda: panda_identification(POORLY_EXCITED, 12, (1.4, 0.7)),
+    "panda_poorly_excited_strong_prior": lambda: panda_identification(POORLY_EXCITED, 12, prior_weight=1e-2),
+}
+
+
+@pytest.mark.parametrize("case", list(HARD_CASES))
+def test_zerog_matches_clarabel_on_hard_cases(case, capsys):
+    ident, prior, prior_weight = HARD_CASES[case]()
+    pb = consistent_problem(ident, prior, prior_weight)
+    start = time.perf_counter()
+    estimate = ident.consistent(prior, prior_weight=prior_weight)
+    zerog_seconds = time.perf_counter() - start
+    assert estimate.status == "converged", estimate
+    assert estimate.relative_gap <= ZEROG_GAP
+    x_oracle, oracle, clarabel_seconds = solve_with_clarabel(pb)
+    assert str(oracle.status) in ("Solved", "AlmostSolved")
+    assert oracle.obj_val - oracle.obj_val_dual <= CLARABEL_TOL
+    x = np.asarray(estimate.parameters)
+    m = check_against_oracle(pb, x, x_oracle, oracle)
+    check_feasible(pb, x, "zerog")
+    check_feasible(pb, x_oracle, "clarabel")
+    # The model holds the offsets: validating it is validating the parameters.
+    np.testing.assert_array_equal(np.asarray(estimate.model.torque_offsets), x[13 * prior.dof : 14 * prior.dof])
+    with capsys.disabled():
+        print(
+            f"\n[{case}] rank {ident.rank}, OLS residual {ident.ols.relative_residual:.5f}, consistent "
+            f"{estimate.relative_residual:.5f}; zerog {zerog_seconds * 1e3:.1f} ms ({estimate.newton_steps} steps, "
+            f"gap {estimate.relative_gap:.1e}), clarabel {clarabel_seconds * 1e3:.1f} ms ({oracle.iterations} "
+            f"iterations, {oracle.status}); f zerog {m['f']:.12e}, clarabel {m['f_oracle']:.12e}, dual "
+            f"{m['lower']:.12e}; torque difference {m['torque_difference']:.1e} of ||tau||"
+        )

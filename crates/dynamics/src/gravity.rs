@@ -8,7 +8,8 @@ use crate::rnea::joint_torques_from_forces;
 use crate::spatial::cross;
 use crate::{Real, Workspace};
 
-/// `G(q)`, the torque that balances gravity at rest (zero when the model's gravity is zero).
+/// `G(q)`, the torque that balances gravity at rest (zero when the model's gravity is zero);
+/// the drives' constant torque offsets are not in it ([`crate::friction_torque`] has them).
 pub fn gravity_torque<T: Real, const N: usize>(
     model: &Model<T, N>,
     ws: &mut Workspace<T, N>,

@@ -257,6 +257,11 @@ pub struct Model<T: Real, const N: usize> {
     /// Added to each joint coordinate before its sine and cosine (see `JointShape::of`), in
     /// one array so that all angles load together.
     angle_offsets: [T; N],
+    /// Per joint, a constant torque the drive adds [N m] (a torque sensor's or current
+    /// sensor's offset, a spring's torque at rest), zero unless set: identified as the
+    /// `off1 … offn` columns, it must reach inverse dynamics, the simulator and the
+    /// controllers' feedforward like friction does ([`crate::friction_torque`] carries it).
+    torque_offsets: [T; N],
     gravity: Vector3<T>,
 }
 
@@ -388,6 +393,7 @@ impl<T: Real, const N: usize> Model<T, N> {
         Ok(Self {
             shapes,
             angle_offsets,
+            torque_offsets: [T::zero(); N],
             joints,
             gravity,
         })
@@ -453,7 +459,30 @@ impl<T: Real, const N: usize> Model<T, N> {
             j.body = body;
             j.drive = drive;
         }
+        let offsets = self.torque_offsets;
         *self = Self::new(joints, self.gravity)?;
+        self.torque_offsets = offsets;
+        Ok(())
+    }
+
+    /// Per joint, the constant torque offset of the drive [N m] (zero unless set).
+    pub fn torque_offsets(&self) -> &[T; N] {
+        &self.torque_offsets
+    }
+
+    /// Sets the per-joint constant torque offsets [N m]: finite and within
+    /// [`MAX_PARAMETER`]. On an error the model is unchanged.
+    pub fn set_torque_offsets(&mut self, offsets: &[T; N]) -> Result<(), ModelError> {
+        for (i, o) in offsets.iter().enumerate() {
+            if !o.is_finite() {
+                return Err(ModelError::NonFinite {
+                    joint: i,
+                    what: "the drive's torque offset",
+                });
+            }
+            check_bound(i, "the drive's torque offset", [*o], MAX_PARAMETER)?;
+        }
+        self.torque_offsets = *offsets;
         Ok(())
     }
 
@@ -489,6 +518,7 @@ impl<T: Real, const N: usize> Model<T, N> {
         Model {
             shapes,
             angle_offsets,
+            torque_offsets: self.torque_offsets.map(c),
             joints,
             gravity: self.gravity.map(c),
         }

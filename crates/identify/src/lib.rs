@@ -98,7 +98,7 @@ pub use least_squares::{LeastSquaresEstimate, ordinary_least_squares, weighted_l
 pub use observation::{Motion, observation_matrix, stacked_torques};
 pub use parameter_layout::{ParameterClass, ParameterLayout};
 pub use physically_consistent::{
-    ConsistentEstimate, ConsistentOptions, physically_consistent_estimate,
+    ConsistentEstimate, ConsistentOptions, SolverStatus, physically_consistent_estimate,
 };
 pub use random::SplitMix64;
 pub use record::{ClockDeviation, CsvColumns, ExperimentRecord, uniform_time};

@@ -26,6 +26,10 @@ pub(crate) trait AnyModel: Send + Sync {
     fn parameters(&self) -> Vec<f64>;
     /// `values` has `13·dof` entries (checked by the caller).
     fn set_parameters(&mut self, values: &[f64]) -> Result<(), ModelError>;
+    /// Per joint, the drive's constant torque offset [N m].
+    fn torque_offsets(&self) -> Vec<f64>;
+    /// `values` has `dof` entries (checked by the caller).
+    fn set_torque_offsets(&mut self, values: &[f64]) -> Result<(), ModelError>;
     fn clone_box(&self) -> Box<dyn AnyModel>;
     /// The `Model<f64, N>` inside, for bindings that need the compiled joint count (the
     /// controllers).
@@ -63,6 +67,15 @@ impl<const N: usize> AnyModel for Model<f64, N> {
     fn set_parameters(&mut self, values: &[f64]) -> Result<(), ModelError> {
         let p = Parameters::<f64, N>::from_slice(values).expect("length checked by the caller");
         Model::set_parameters(self, &p)
+    }
+
+    fn torque_offsets(&self) -> Vec<f64> {
+        Model::torque_offsets(self).to_vec()
+    }
+
+    fn set_torque_offsets(&mut self, values: &[f64]) -> Result<(), ModelError> {
+        let offsets: [f64; N] = values.try_into().expect("length checked by the caller");
+        Model::set_torque_offsets(self, &offsets)
     }
 
     fn clone_box(&self) -> Box<dyn AnyModel> {

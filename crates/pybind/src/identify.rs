@@ -15,7 +15,7 @@ use zerog_identify::{
     BaseParameterOptions, ConditionObjective, ConsistentOptions, CsvColumns, DriveTerms,
     ExcitationLimits, ExcitationOptions, ExperimentRecord, Identification, IdentificationOptions,
     IdentifyError as RustIdentifyError, IdentifyLimits, IdentifyWarning, LeastSquaresEstimate,
-    ParameterLayout, Processing, SplitMix64, design_excitation, physical_consistency,
+    ParameterLayout, Processing, SolverStatus, SplitMix64, design_excitation, physical_consistency,
     physically_consistent_estimate, prediction_errors_within, process_experiment,
     random_feasible_coefficients, structural_base_parameters,
 };
@@ -400,17 +400,29 @@ impl PyEstimate {
 /// A physically consistent estimate: a complete model the controllers take directly.
 #[pyclass(module = "zerog", name = "ConsistentEstimate", frozen, get_all)]
 pub struct PyConsistentEstimate {
-    /// The prior model with the estimated inertias, armatures and friction.
+    /// The prior model with the estimated inertias, armatures, friction and torque offsets:
+    /// it predicts the torques of `parameters` (unless `not_in_model` names some).
     model: Py<PyModel>,
     /// Every estimated parameter (13 per link, then drive terms).
     parameters: Py<PyArray1<f64>>,
+    /// Names of the estimated parameters `model` cannot hold (coupled drives); empty for
+    /// the layouts `identify` builds.
+    not_in_model: Vec<String>,
     /// Per link, the smallest eigenvalue of its pseudo-inertia (>= 0).
     smallest_pseudo_inertia_eigenvalue: Py<PyArray1<f64>>,
     /// `‖τ − W x‖ / ‖τ‖`.
     relative_residual: f64,
-    /// Newton steps of the interior-point solver.
+    /// `‖τ − W x‖ / ‖τ‖` of the same fit without the constraints (OLS with the prior's
+    /// pull): what the constraints are measured against.
+    unconstrained_relative_residual: f64,
+    /// How the solver ended: `"converged"`, `"iteration_limit"` or `"stalled"` (the model is
+    /// physically consistent in every case; only `"converged"` certifies the gap, and the
+    /// others warn).
+    status: &'static str,
+    /// Iterations of the interior-point solver (one Newton system each).
     newton_steps: usize,
-    /// The duality gap bound reached, relative to `‖τ‖²`.
+    /// The duality gap reached (objective minus a proven lower bound on the optimum),
+    /// relative to the unconstrained fit's objective (floored at 1e-8 ‖τ‖²).
     relative_gap: f64,
 }
 
@@ -418,8 +430,12 @@ pub struct PyConsistentEstimate {
 impl PyConsistentEstimate {
     fn __repr__(&self) -> String {
         format!(
-            "ConsistentEstimate(relative residual {:.4}, {} Newton steps, gap {:.1e})",
-            self.relative_residual, self.newton_steps, self.relative_gap
+            "ConsistentEstimate({}: relative residual {:.4} (unconstrained {:.4}), {} Newton steps, gap {:.1e})",
+            self.status,
+            self.relative_residual,
+            self.unconstrained_relative_residual,
+            self.newton_steps,
+            self.relative_gap
         )
     }
 }
@@ -447,6 +463,19 @@ impl PyPredictionErrors {
             self.global_relative
         )
     }
+}
+
+/// What `Identification.consistent` takes out of the compiled estimate.
+struct ConsistentParts {
+    model: Box<dyn AnyModel>,
+    parameters: Vec<f64>,
+    not_in_model: Vec<String>,
+    eigen: Vec<f64>,
+    relative_residual: f64,
+    unconstrained_relative_residual: f64,
+    status: SolverStatus,
+    newton_steps: usize,
+    relative_gap: f64,
 }
 
 /// `(R, r)` of the compressed equations.
@@ -511,8 +540,14 @@ impl PyIdentification {
         }
         if let Ok(model) = parameters.cast::<PyModel>() {
             let model = model.borrow();
-            let mut x = same_joints(&*self.model, Some(&*model.inner), "parameters")?.parameters();
+            let inner = same_joints(&*self.model, Some(&*model.inner), "parameters")?;
+            let mut x = inner.parameters();
+            // The drive columns a model holds (its torque offsets), the others zero.
             x.resize(n, 0.0);
+            if self.layout.drive().torque_offsets {
+                let standard = self.layout.standard_count();
+                x[standard..standard + inner.dof()].copy_from_slice(&inner.torque_offsets());
+            }
             return Ok(x);
         }
         let a = input(parameters, "parameters")?;
@@ -641,13 +676,18 @@ impl PyIdentification {
 
     /// The physically consistent estimate: every link's pseudo-inertia PSD, armature and
     /// friction >= 0, pulled toward `prior`'s parameters by `prior_weight` (default: the model
-    /// this identification was made with).
-    #[pyo3(signature = (prior=None, *, prior_weight=1e-6))]
+    /// this identification was made with). The solver stops when its duality gap is below
+    /// `relative_gap` times the unconstrained fit's objective, or after `max_newton_steps`
+    /// iterations; short of the gap it still returns its (consistent) iterate, with `status`
+    /// saying why and a `RuntimeWarning`.
+    #[pyo3(signature = (prior=None, *, prior_weight=1e-6, relative_gap=1e-6, max_newton_steps=100))]
     fn consistent(
         &self,
         py: Python<'_>,
         prior: Option<PyRef<'_, PyModel>>,
         prior_weight: f64,
+        relative_gap: f64,
+        max_newton_steps: i64,
     ) -> PyResult<PyConsistentEstimate> {
         guard(|| {
             let prior_model =
@@ -655,24 +695,55 @@ impl PyIdentification {
             let info = prior.as_ref().map_or(&self.info, |p| &p.info).clone();
             let options = ConsistentOptions {
                 prior_weight,
-                ..ConsistentOptions::default()
+                relative_gap,
+                max_newton_steps: count(max_newton_steps, "max_newton_steps")?,
             };
             let equations = &self.result.equations;
             let estimated = py
                 .detach(|| {
                     with_compiled!(prior_model, m => physically_consistent_estimate(m, equations, &options)
-                        .map(|e| (Box::new(e.model) as Box<dyn AnyModel>, e.parameters, e.smallest_pseudo_inertia_eigenvalue, e.relative_residual, e.newton_steps, e.relative_gap)))
+                        .map(|e| ConsistentParts {
+                            model: Box::new(e.model),
+                            parameters: e.parameters,
+                            not_in_model: e.not_in_model,
+                            eigen: e.smallest_pseudo_inertia_eigenvalue,
+                            relative_residual: e.relative_residual,
+                            unconstrained_relative_residual: e.unconstrained_relative_residual,
+                            status: e.status,
+                            newton_steps: e.newton_steps,
+                            relative_gap: e.relative_gap,
+                        }))
                 })
                 .map_err(identify_error)?;
-            let (model, parameters, eigen, relative_residual, newton_steps, relative_gap) =
-                estimated;
+            if estimated.status != SolverStatus::Converged {
+                PyErr::warn(
+                    py,
+                    &py.get_type::<pyo3::exceptions::PyRuntimeWarning>(),
+                    &std::ffi::CString::new(format!(
+                        "physically consistent estimate: {} after {} Newton steps with the gap at {:.2e} of the unconstrained objective (tolerance {relative_gap:.1e}); the model is physically consistent but not certified optimal",
+                        estimated.status.name(),
+                        estimated.newton_steps,
+                        estimated.relative_gap
+                    ))?,
+                    1,
+                )?;
+            }
             Ok(PyConsistentEstimate {
-                model: Py::new(py, PyModel { inner: model, info })?,
-                parameters: array(py, &parameters),
-                smallest_pseudo_inertia_eigenvalue: array(py, &eigen),
-                relative_residual,
-                newton_steps,
-                relative_gap,
+                model: Py::new(
+                    py,
+                    PyModel {
+                        inner: estimated.model,
+                        info,
+                    },
+                )?,
+                parameters: array(py, &estimated.parameters),
+                not_in_model: estimated.not_in_model,
+                smallest_pseudo_inertia_eigenvalue: array(py, &estimated.eigen),
+                relative_residual: estimated.relative_residual,
+                unconstrained_relative_residual: estimated.unconstrained_relative_residual,
+                status: estimated.status.name(),
+                newton_steps: estimated.newton_steps,
+                relative_gap: estimated.relative_gap,
             })
         })
     }
@@ -696,6 +767,12 @@ impl PyIdentification {
             inner
                 .set_parameters(&x[..standard])
                 .map_err(|e| crate::errors::model_error("Identification.model", e))?;
+            if self.layout.drive().torque_offsets {
+                let dof = inner.dof();
+                inner
+                    .set_torque_offsets(&x[standard..standard + dof])
+                    .map_err(|e| crate::errors::model_error("Identification.model", e))?;
+            }
             Ok(PyModel { inner, info })
         })
     }

@@ -345,6 +345,37 @@ impl PyModel {
         })
     }
 
+    /// Per joint, the drive's constant torque offset [N m], shape (dof,): zero unless set
+    /// (an identification with `torque_offsets=True` sets it). Inverse dynamics, the
+    /// simulator and the controllers' feedforward add it, with the friction
+    /// (`friction_torque` includes it); `gravity_torque` does not.
+    #[getter]
+    fn torque_offsets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.torque_offsets())
+    }
+
+    /// Setting it checks the values (finite, |value| ≤ 1e9 N m) and leaves the model
+    /// unchanged on an error.
+    #[setter]
+    fn set_torque_offsets(slf: &Bound<'_, Self>, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        guard(|| {
+            let dof = borrow(slf, "torque_offsets")?.inner.dof();
+            let p = input(value, "torque_offsets")?;
+            if p.shape() != [dof] {
+                return Err(PyValueError::new_err(format!(
+                    "torque_offsets: expected shape ({dof},), got {}",
+                    shape_str(p.shape())
+                )));
+            }
+            p.check_finite()?;
+            let values = p.values().to_vec();
+            borrow_mut(slf, "torque_offsets")?
+                .inner
+                .set_torque_offsets(&values)
+                .map_err(|e| model_error("torque_offsets", e))
+        })
+    }
+
     /// The name of each entry of `parameters`: `m_1, mx_1, …, fv_<dof>`.
     #[getter]
     fn parameter_names(&self) -> Vec<String> {
