@@ -150,7 +150,8 @@ impl<T: Real, const N: usize> Model<T, N> {
             j.body = body;
             j.drive = drive;
         }
+        let offsets = *self.torque_offsets();
         *self = Self::new(joints, *self.gravity())?;
-        Ok(())
+        self.set_torque_offsets(&offsets)
     }
 }
