@@ -53,57 +53,58 @@ enum LawSpec {
     },
 }
 
-/// The four laws as one type, so one controller type per joint count serves them all.
-#[derive(Clone, Debug)]
-enum AnyLaw<const N: usize> {
-    PdPlus(PdPlusLaw<f64, N>),
-    VariableStructure(VariableStructureLaw<f64, N>),
-    Cascade(CascadeLaw<f64, N>),
-    ComputedTorque(ComputedTorqueLaw<f64, N>),
+/// Declares [`AnyLaw`], the laws as one type (so one controller type per joint count serves
+/// them all), and its [`ControlLaw`] dispatch, from one list of the laws.
+macro_rules! any_law {
+    ($($variant:ident($law:ident)),+ $(,)?) => {
+        /// The laws as one type, so one controller type per joint count serves them all.
+        #[derive(Clone, Debug)]
+        enum AnyLaw<const N: usize> {
+            $($variant($law<f64, N>),)+
+        }
+
+        impl<const N: usize> ControlLaw<f64, N> for AnyLaw<N> {
+            #[inline]
+            fn torque(
+                &mut self,
+                model: &mut ModelFeedforward<f64, N>,
+                desired: &ReferenceSample<f64, N>,
+                q: &SVector<f64, N>,
+                qd: &SVector<f64, N>,
+                period: f64,
+            ) -> SVector<f64, N> {
+                match self {
+                    $(AnyLaw::$variant(l) => l.torque(model, desired, q, qd, period),)+
+                }
+            }
+
+            fn parts(
+                &self,
+                model: &mut ModelFeedforward<f64, N>,
+                desired: &ReferenceSample<f64, N>,
+                q: &SVector<f64, N>,
+                qd: &SVector<f64, N>,
+            ) -> TorqueParts<f64, N> {
+                match self {
+                    $(AnyLaw::$variant(l) => l.parts(model, desired, q, qd),)+
+                }
+            }
+
+            fn reset(&mut self) {
+                match self {
+                    $(AnyLaw::$variant(l) => l.reset(),)+
+                }
+            }
+        }
+    };
 }
 
-impl<const N: usize> ControlLaw<f64, N> for AnyLaw<N> {
-    #[inline]
-    fn torque(
-        &mut self,
-        model: &mut ModelFeedforward<f64, N>,
-        desired: &ReferenceSample<f64, N>,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        period: f64,
-    ) -> SVector<f64, N> {
-        match self {
-            AnyLaw::PdPlus(l) => l.torque(model, desired, q, qd, period),
-            AnyLaw::VariableStructure(l) => l.torque(model, desired, q, qd, period),
-            AnyLaw::Cascade(l) => l.torque(model, desired, q, qd, period),
-            AnyLaw::ComputedTorque(l) => l.torque(model, desired, q, qd, period),
-        }
-    }
-
-    fn parts(
-        &self,
-        model: &mut ModelFeedforward<f64, N>,
-        desired: &ReferenceSample<f64, N>,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> TorqueParts<f64, N> {
-        match self {
-            AnyLaw::PdPlus(l) => l.parts(model, desired, q, qd),
-            AnyLaw::VariableStructure(l) => l.parts(model, desired, q, qd),
-            AnyLaw::Cascade(l) => l.parts(model, desired, q, qd),
-            AnyLaw::ComputedTorque(l) => l.parts(model, desired, q, qd),
-        }
-    }
-
-    fn reset(&mut self) {
-        match self {
-            AnyLaw::PdPlus(l) => l.reset(),
-            AnyLaw::VariableStructure(l) => l.reset(),
-            AnyLaw::Cascade(l) => l.reset(),
-            AnyLaw::ComputedTorque(l) => l.reset(),
-        }
-    }
-}
+any_law!(
+    PdPlus(PdPlusLaw),
+    VariableStructure(VariableStructureLaw),
+    Cascade(CascadeLaw),
+    ComputedTorque(ComputedTorqueLaw),
+);
 
 impl LawSpec {
     fn compile<const N: usize>(&self) -> Result<AnyLaw<N>, zerog_controllers::ConfigError> {
@@ -329,6 +330,15 @@ struct Common<'a, 'py> {
 }
 
 impl Common<'_, '_> {
+    /// The Python object of a controller subclass `S` with `law`, checked.
+    fn subclass<S: pyo3::PyClass<BaseType = PyController>>(
+        &self,
+        law: LawSpec,
+        subclass: S,
+    ) -> PyResult<PyClassInitializer<S>> {
+        Ok(PyClassInitializer::from(self.build(law)?).add_subclass(subclass))
+    }
+
     fn build(&self, law: LawSpec) -> PyResult<PyController> {
         let dof = self.model.inner.dof();
         if self.reference.spec.dof() != dof {
@@ -619,7 +629,7 @@ impl PyPdPlus {
                 kp: gains(kp, "kp", dof)?,
                 kd: gains(kd, "kd", dof)?,
             };
-            let common = Common {
+            Common {
                 model: &model,
                 reference: &reference,
                 mode,
@@ -627,8 +637,8 @@ impl PyPdPlus {
                 torque_rate_limit,
                 fault_torque,
                 servo_period,
-            };
-            Ok(PyClassInitializer::from(common.build(law)?).add_subclass(Self))
+            }
+            .subclass(law, Self)
         })
     }
 }
@@ -667,7 +677,7 @@ impl PyVariableStructure {
                     None => vec![0.0; dof],
                 },
             };
-            let common = Common {
+            Common {
                 model: &model,
                 reference: &reference,
                 mode,
@@ -675,8 +685,8 @@ impl PyVariableStructure {
                 torque_rate_limit,
                 fault_torque,
                 servo_period,
-            };
-            Ok(PyClassInitializer::from(common.build(law)?).add_subclass(Self))
+            }
+            .subclass(law, Self)
         })
     }
 }
@@ -726,7 +736,7 @@ impl PyCascadedPdPlus {
                 derivative_filter_time,
                 velocity_feedforward,
             };
-            let common = Common {
+            Common {
                 model: &model,
                 reference: &reference,
                 mode,
@@ -734,8 +744,8 @@ impl PyCascadedPdPlus {
                 torque_rate_limit,
                 fault_torque,
                 servo_period,
-            };
-            Ok(PyClassInitializer::from(common.build(law)?).add_subclass(Self))
+            }
+            .subclass(law, Self)
         })
     }
 }
@@ -766,7 +776,7 @@ impl PyComputedTorque {
                 kp: gains(kp, "kp", dof)?,
                 kd: gains(kd, "kd", dof)?,
             };
-            let common = Common {
+            Common {
                 model: &model,
                 reference: &reference,
                 mode,
@@ -774,8 +784,8 @@ impl PyComputedTorque {
                 torque_rate_limit,
                 fault_torque,
                 servo_period,
-            };
-            Ok(PyClassInitializer::from(common.build(law)?).add_subclass(Self))
+            }
+            .subclass(law, Self)
         })
     }
 }
