@@ -499,3 +499,42 @@ def physical_consistency(
 def excitation_limits(
     model: Model, limits: Union[Literal["paper", "model"], Dict[str, _Array], None] = None
 ) -> Dict[str, _F64]: ...
+
+@final
+class ServoLoop:
+    """One closed-loop run on a MuJoCo plant in native code (built by zerog.bench.native_loop)."""
+
+    def __new__(
+        cls,
+        model: Any,
+        data: Any,
+        library: str,
+        mujoco_version: int,
+        qpos_index: Sequence[int],
+        timestep: float,
+        samples: int,
+        torque_limit: _Array,
+        quantum: float,
+        keep: float,
+        gain: float,
+        q_measured: _Array,
+        q_previous: _Array,
+        qd_measured: _Array,
+        queue: _Array,
+        head: int,
+        noise: Optional[_Array],
+        watched_warnings: Sequence[int],
+    ) -> "ServoLoop": ...
+    def run(self, controller: Controller, steps: int, release_gil: bool = True) -> int: ...
+    @property
+    def done(self) -> int: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def stopped(self) -> Optional[str]: ...
+    def plant_state(self) -> Tuple[List[float], List[float], List[float], List[List[float]], int]: ...
+    def record(self) -> Dict[str, Any]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def samples(self) -> int: ...

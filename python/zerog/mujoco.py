@@ -38,6 +38,15 @@ _ArrayLike = Union[float, Sequence[float], np.ndarray]
 
 PAYLOAD_LINK = "zerog_payload"
 
+#: MuJoCo's warnings that mean the plant's state went bad (a non-finite or huge position,
+#: velocity or acceleration: MuJoCo resets the state) or that MuJoCo refused the command (a
+#: non-finite or huge torque: MuJoCo applies zero instead), by index and name; a run stops
+#: at the first.
+BAD_STATE_WARNINGS: Tuple[Tuple[int, str], ...] = tuple(
+    (int(getattr(mujoco.mjtWarning, name)), name)
+    for name in ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC", "mjWARN_BADCTRL")
+)
+
 #: The default robot's drives (its URDF has none): orders of magnitude for a 210 kg-payload
 #: arm, the same as the Rust closed-loop tests' plant (crates/controllers/tests/common):
 #: armature = rotor inertia x gear ratio² (3e-3 kg m² x 220² ≈ 150 kg m² on the main axes,
@@ -333,14 +342,68 @@ class Plant:
             q *= self.quantum
         return q
 
+    def _refill_noise(self) -> None:
+        self._noise = self._rng.normal(0.0, self.config.position_noise, (4096, self.dof))
+        self._noise_next = 0
+
     def _next_noise(self) -> np.ndarray:
         # Drawn 4096 samples at a time: the same stream for the same seed, a tenth of the cost.
         if self._noise_next == len(self._noise):
-            self._noise = self._rng.normal(0.0, self.config.position_noise, (4096, self.dof))
-            self._noise_next = 0
+            self._refill_noise()
         row: np.ndarray = self._noise[self._noise_next]
         self._noise_next += 1
         return row
+
+    def take_noise(self, count: int) -> np.ndarray:
+        """The next ``count`` rows of the encoder's noise stream, shape (count, dof): what the
+        next ``count`` steps would add (the stream advances as they would advance it)."""
+        rows = np.empty((count, self.dof))
+        k = 0
+        while k < count:
+            if self._noise_next == len(self._noise):
+                self._refill_noise()
+            take = min(count - k, len(self._noise) - self._noise_next)
+            rows[k : k + take] = self._noise[self._noise_next : self._noise_next + take]
+            self._noise_next += take
+            k += take
+        return rows
+
+    def warning_counts(self) -> np.ndarray:
+        """MuJoCo's counts of :data:`BAD_STATE_WARNINGS` now."""
+        counts: np.ndarray = self.data.warning.number[[i for i, _ in BAD_STATE_WARNINGS]].copy()
+        return counts
+
+    def bad_state(self, counts: np.ndarray, t: float) -> Optional[str]:
+        """Why the plant's state is bad now, or None: a warning of
+        :data:`BAD_STATE_WARNINGS` counted up since ``counts``, or a position or velocity that
+        is not finite; ``t`` [s] is the time the step went to (in the message, to the ns)."""
+        now = self.warning_counts()
+        for (i, _), a, b in zip(BAD_STATE_WARNINGS, now, counts):
+            if a != b:
+                return f"the plant's state went bad in the step to t = {t!r} s (MuJoCo warning {i}; MuJoCo reset its state)"
+        if not (np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel))):
+            return f"the plant's state is not finite after the step to t = {t!r} s"
+        return None
+
+    def restore_servo_state(
+        self,
+        q_measured: Sequence[float],
+        q_previous: Sequence[float],
+        qd_measured: Sequence[float],
+        queue: Sequence[Sequence[float]],
+        head: int,
+        steps: int,
+    ) -> None:
+        """Takes back the measurement and delay line from a native loop that ran ``steps``
+        steps of this plant (zerog.bench.native_loop), as if :meth:`step` had run them."""
+        self._q_measured = np.array(q_measured, dtype=float)
+        self._q_previous = np.array(q_previous, dtype=float)
+        self._qd_measured = np.array(qd_measured, dtype=float)
+        self._queue = np.array(queue, dtype=float).reshape(self._queue.shape)
+        self._head = int(head)
+        # The same sum as :meth:`step`'s, so the clock reads the same either way.
+        for _ in range(steps):
+            self.time += self.config.timestep
 
     @property
     def q(self) -> np.ndarray:

@@ -404,7 +404,34 @@ impl Common<'_, '_> {
     }
 }
 
+impl PyStatus {
+    /// The status of a step of a controller of `dof` joints (the native closed loop's
+    /// record: crate::servo_loop).
+    pub(crate) fn new(status: Status, dof: usize) -> Self {
+        PyStatus { status, dof }
+    }
+}
+
 impl PyController {
+    /// `step` for the native closed loop (crate::servo_loop): the step at time `t` on
+    /// measurements of length `dof` the caller has taken, the status kept as `step` keeps it.
+    pub(crate) fn step_at(&mut self, t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) -> Status {
+        let period = self.period_to(t);
+        self.status = self.inner.step(period, q, qd, out);
+        self.status
+    }
+
+    /// `last_parts` for the native closed loop: `[feedforward, feedback, switching]`
+    /// concatenated, `None` when the law did not run.
+    pub(crate) fn parts_of_last_step(&mut self) -> Option<Vec<f64>> {
+        self.inner.last_parts()
+    }
+
+    /// The number of joints.
+    pub(crate) fn joints(&self) -> usize {
+        self.dof
+    }
+
     /// The period to pass for a step at time `t`, starting the clock on the first step.
     fn period_to(&mut self, t: f64) -> f64 {
         let period = match self.previous_time {

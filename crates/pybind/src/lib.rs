@@ -15,6 +15,8 @@ mod identify;
 mod model;
 mod records;
 mod references;
+#[cfg(unix)]
+mod servo_loop;
 
 use pyo3::prelude::*;
 
@@ -38,6 +40,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::PyVariableStructure>()?;
     m.add_class::<controllers::PyCascadedPdPlus>()?;
     m.add_class::<controllers::PyComputedTorque>()?;
+    #[cfg(unix)]
+    m.add_class::<servo_loop::PyServoLoop>()?;
     m.add_class::<identify::PyExperiment>()?;
     m.add_class::<identify::PyIdentification>()?;
     m.add_class::<identify::PyEstimate>()?;

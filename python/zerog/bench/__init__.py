@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 from typing import Callable, List, NoReturn, Optional
 
+from .closed_loop import LOOPS
 from .gains import CONTROLLERS, controller_name
 from .pipeline import BenchError, BenchOptions, BenchResult, prepare, run_bench
 from .report import write_report
@@ -111,6 +112,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--payload", type=float, help="a payload [kg] on the plant's last link (default: none)")
     p.add_argument("--no-figures", action="store_true", help="tables and records only")
+    p.add_argument(
+        "--loop",
+        choices=LOOPS,
+        default="native",
+        help="the closed loop: native (compiled, the default) or python (the readable reference; same records)",
+    )
     return p
 
 
@@ -136,6 +143,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         excitation_fundamental=args.excitation_fundamental,
         payload=args.payload,
         figures=not args.no_figures,
+        loop=args.loop,
     )
     start = time.perf_counter()
     try:

@@ -6,13 +6,20 @@ controller computes τ_k; the plant applies the torque that comes out of its del
 (τ_{k−1} with one step of delay) during [t_k, t_{k+1}). The record's joint state holds the
 measurement and the applied torque (what a drive reports as its torque), its command channel
 τ_k, its parts and the saturation flags, its reference the desired motion at t_k.
+
+Two loops run it: the native one (:mod:`zerog.bench.native_loop`, the default: the whole
+servo period in compiled code beside MuJoCo's step) and the Python one below
+(:func:`run_python_loop`, the readable reference; the native loop does the same arithmetic
+in the same order and its records agree bit for bit). A plant whose state goes bad (MuJoCo
+resets it) stops the run at that sample: the arrays end there, :attr:`Run.stopped` says why
+and the last sample's fault names it.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Literal, Optional
 
 import numpy as np
 
@@ -41,6 +48,8 @@ class Run:
     metadata: RunMetadata
     #: Wall time of the loop [s] (MuJoCo step plus controller step plus bookkeeping).
     wall_seconds: float = 0.0
+    #: Why the run stopped before its end (the plant's state went bad), or None.
+    stopped: Optional[str] = None
 
     @property
     def real_time_factor(self) -> float:
@@ -73,13 +82,88 @@ class Run:
         )
 
 
-def run_closed_loop(plant: Plant, controller: Any, reference: Any, duration: float, metadata: RunMetadata) -> Run:
+Loop = Literal["native", "python"]
+LOOPS = ("native", "python")
+
+#: The fault recorded at the sample whose plant step went bad.
+PLANT_FAULT_KIND = "PlantStateBad"
+
+
+def run_closed_loop(
+    plant: Plant, controller: Any, reference: Any, duration: float, metadata: RunMetadata, *, loop: Loop = "native"
+) -> Run:
     """Runs ``controller`` (tracking ``reference``) on ``plant`` from the plant's current
-    state for ``duration`` [s] (``round(duration / dt)`` samples)."""
+    state for ``duration`` [s] (``round(duration / dt)`` samples), with the native loop
+    (``loop="native"``, a zerog controller) or the Python reference loop (``"python"``, any
+    object with ``step_into``, ``last_parts`` and ``status``)."""
+    samples(plant, duration)
+    if loop == "native":
+        from .native_loop import run_native_loop
+
+        return run_native_loop(plant, controller, reference, duration, metadata)
+    if loop == "python":
+        return run_python_loop(plant, controller, reference, duration, metadata)
+    raise ValueError(f"loop: expected one of {LOOPS}, got {loop!r}")
+
+
+def samples(plant: Plant, duration: float) -> int:
+    """The samples of a run of ``duration`` [s] on ``plant``; at least two."""
     dt = plant.config.timestep
     n = int(round(duration / dt))
     if n < 2:
         raise ValueError(f"duration: expected at least two servo periods of {dt} s, got {duration} s")
+    return n
+
+
+def plant_fault(why: str) -> Dict[str, Any]:
+    """The fault of the sample whose plant step went bad."""
+    return {"kind": PLANT_FAULT_KIND, "joint": None, "message": why}
+
+
+def finish_run(
+    arrays: Dict[str, np.ndarray],
+    faults: List[Optional[Dict[str, Any]]],
+    done: int,
+    stopped: Optional[str],
+    dt: float,
+    reference: Any,
+    wall: float,
+    metadata: RunMetadata,
+) -> Run:
+    """The :class:`Run` of the first ``done`` samples of ``arrays`` (rows per sample)."""
+    faults = faults[:done]
+    if stopped is not None and faults[-1] is None:
+        faults[-1] = plant_fault(stopped)
+    t = np.arange(done) * dt
+    # The reference channel: the same compiled reference the controller sampled, at the same
+    # times (its clock sums the periods with compensation, so the times agree to rounding).
+    q_d, qd_d, qdd_d = reference.sample(t)
+    a = {k: v[:done] for k, v in arrays.items()}
+    return Run(
+        time=t,
+        q=a["q"],
+        qd=a["qd"],
+        applied=a["applied"],
+        command=a["command"],
+        feedforward=a["feedforward"],
+        feedback=a["feedback"],
+        switching=a["switching"],
+        saturated=a["saturated"],
+        faults=faults,
+        step_seconds=a["step_seconds"],
+        q_desired=q_d,
+        qd_desired=qd_d,
+        qdd_desired=qdd_d,
+        wall_seconds=wall,
+        metadata=metadata,
+        stopped=stopped,
+    )
+
+
+def run_python_loop(plant: Plant, controller: Any, reference: Any, duration: float, metadata: RunMetadata) -> Run:
+    """:func:`run_closed_loop` with one Python round trip per servo period: the reference."""
+    dt = plant.config.timestep
+    n = samples(plant, duration)
     dof = plant.dof
     t = np.arange(n) * dt
     q = np.empty((n, dof))
@@ -93,6 +177,9 @@ def run_closed_loop(plant: Plant, controller: Any, reference: Any, duration: flo
     step_seconds = np.empty(n)
     faults: List[Optional[Dict[str, Any]]] = [None] * n
     tau = np.empty(dof)
+    counts = plant.warning_counts()
+    stopped: Optional[str] = None
+    done = n
     clock = time.perf_counter
     start = clock()
     for k in range(n):
@@ -112,25 +199,20 @@ def run_closed_loop(plant: Plant, controller: Any, reference: Any, duration: flo
             saturated[k] = status.saturated
             faults[k] = status.fault
         applied[k] = plant.step(tau)
+        stopped = plant.bad_state(counts, (k + 1) * dt)
+        if stopped is not None:
+            done = k + 1
+            break
     wall = clock() - start
-    # The reference channel: the same compiled reference the controller sampled, at the same
-    # times (its clock sums the periods with compensation, so the times agree to rounding).
-    q_d, qd_d, qdd_d = reference.sample(t)
-    return Run(
-        time=t,
-        q=q,
-        qd=qd,
-        applied=applied,
-        command=command,
-        feedforward=feedforward,
-        feedback=feedback,
-        switching=switching,
-        saturated=saturated,
-        faults=faults,
-        step_seconds=step_seconds,
-        q_desired=q_d,
-        qd_desired=qd_d,
-        qdd_desired=qdd_d,
-        wall_seconds=wall,
-        metadata=metadata,
-    )
+    arrays = {
+        "q": q,
+        "qd": qd,
+        "applied": applied,
+        "command": command,
+        "feedforward": feedforward,
+        "feedback": feedback,
+        "switching": switching,
+        "saturated": saturated,
+        "step_seconds": step_seconds,
+    }
+    return finish_run(arrays, faults, done, stopped, dt, reference, wall, metadata)

@@ -40,7 +40,7 @@ from .._native import (
 )
 from ..mujoco import Payload, Plant, PlantConfig
 from ..records import RunMetadata, write_record
-from .closed_loop import Run, run_closed_loop
+from .closed_loop import LOOPS, Loop, Run, run_closed_loop
 from .gains import CONTROLLERS, TITLES, DesignRule, design_gains, joint_inertia, read_gains_file, switching_gain
 from .metrics import TrackingMetrics, tracking_metrics
 from .memory import available_bytes, run_bytes
@@ -93,6 +93,8 @@ class BenchOptions:
     excitation_fundamental: float = 0.5
     payload: Optional[float] = None
     figures: bool = True
+    #: The closed loop: native (compiled) or python (the reference); the same records.
+    loop: Loop = "native"
 
 
 @dataclass
@@ -138,6 +140,8 @@ def prepare(options: BenchOptions) -> Prepared:
         raise BenchError(f"controllers: expected some of {', '.join(CONTROLLERS)}, got {list(options.controllers)}")
     if not options.modes or any(m not in MODES for m in options.modes):
         raise BenchError(f"modes: expected ground and/or space, got {list(options.modes)}")
+    if options.loop not in LOOPS:
+        raise BenchError(f"loop: expected one of {', '.join(LOOPS)}, got {reprlib.repr(options.loop)}")
     _check_number("duration", options.duration, 1.0, MAX_DURATION, "s")
     # The processing is fixed (a 5 Hz position filter, 0.5 s borders, 100 Hz after
     # decimation): the excitation's fifth harmonic must stay well below 5 Hz and one period
@@ -299,6 +303,7 @@ def _excitation_run(
     limit: np.ndarray,
     name: str,
     notes: Dict[str, str],
+    loop: Loop,
 ) -> Run:
     """PD+ on the URDF's model tracking an excitation trajectory for one period. Its gains
     are designed by the default rule (the user's rule is for the controllers compared, not
@@ -312,7 +317,7 @@ def _excitation_run(
     controller = PdPlus(model, reference, gains["kp"], gains["kd"], mode="ground", torque_limit=limit)
     plant.reset(q_d[0], torque=plant.truth.gravity_torque(q_d[0]))
     meta = _metadata(model, "pd_plus", "ground", gains, {**notes, "purpose": name})
-    return run_closed_loop(plant, controller, reference, period, meta)
+    return run_closed_loop(plant, controller, reference, period, meta, loop=loop)
 
 
 def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> BenchResult:
@@ -366,10 +371,10 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
 
     start = clock()
     excitation_run = _excitation_run(
-        ground, model, excitation.reference(), excitation_period, limit, "excitation", plant_notes
+        ground, model, excitation.reference(), excitation_period, limit, "excitation", plant_notes, o.loop
     )
     validation_run = _excitation_run(
-        ground, model, held_out, excitation_period, limit, "validation", plant_notes
+        ground, model, held_out, excitation_period, limit, "validation", plant_notes, o.loop
     )
     timings["excitation runs"] = clock() - start
     excitation_path = records / "excitation.mcap"
@@ -440,7 +445,7 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
             # The arm starts held at rest at q_d(0): the drives already apply what holds it.
             plant.reset(q_d[0], torque=plant.truth.gravity_torque(q_d[0]))
             meta = _metadata(identified, name, mode, gains[name], plant_notes)
-            run = run_closed_loop(plant, controller, reference, o.duration, meta)
+            run = run_closed_loop(plant, controller, reference, o.duration, meta, loop=o.loop)
             path = records / f"{name}_{mode}.mcap"
             record = run.to_record()
             write_record(path, record)
