@@ -18,7 +18,7 @@ __all__ = [
     "MAX_DOF", "MAX_HARMONICS", "PARAMETER_NAMES", "CascadedPdPlus", "ComputedTorque",
     "ConfigError", "Controller", "DynamicsError", "FourierTrajectory", "Hold", "InternalError",
     "Model", "ModelError", "ModelInUseError", "PdPlus", "QuinticMove", "RecordError", "RecordWriter", "Reference",
-    "Status", "UrdfError", "VariableStructure", "read_csv", "read_record", "urdf_sha256",
+    "ServoLoop", "Status", "UrdfError", "VariableStructure", "read_csv", "read_record", "urdf_sha256",
     "write_csv", "write_record", "__version__",
     "DEFAULT_ROBOT_URDF", "ConsistentEstimate", "Estimate", "ExcitationDesign", "Experiment",
     "Identification", "IdentifyError", "IdentifyWarning", "PredictionErrors", "design_excitation", "identify",
