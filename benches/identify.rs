@@ -134,7 +134,7 @@ fn tx40_seconds() -> f64 {
     let names: Vec<&str> = joints.iter().map(String::as_str).collect();
     let columns = CsvColumns {
         sample_period: Some(0.0002),
-        q: joints.clone(),
+        q: joints.iter().map(|j| j.as_str().into()).collect(),
         ..Default::default()
     };
     let positions = CsvTable::read(format!("{dir}/pos_read_data.csv")).unwrap();

@@ -298,23 +298,79 @@ class IdentifyError(ValueError): ...
 _Parameters = Union[Literal["ols", "wls"], Model, _Array, None]
 
 @final
+class Drives:
+    """A log's drives: gear ratios (or a full matrix R, q_m = R q), couplings, torque constants."""
+
+    def __new__(
+        cls, gear_ratios: Optional[Sequence[float]] = None, *,
+        matrix: Optional[Sequence[Sequence[float]]] = None,
+        couplings: Sequence[Tuple[int, int, float]] = ...,
+        torque_constants: Optional[Sequence[float]] = None,
+        positions: Literal["motor", "joint"] = "motor",
+    ) -> "Drives": ...
+    @property
+    def matrix(self) -> List[List[float]]: ...
+    @property
+    def torque_constants(self) -> Optional[List[float]]: ...
+    @property
+    def positions(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+
+@final
+class ClockReport:
+    """What was done to an experiment's clock when it was built."""
+
+    @property
+    def resampled(self) -> bool: ...
+    @property
+    def samples_in(self) -> int: ...
+    @property
+    def samples_out(self) -> int: ...
+    @property
+    def mean_period(self) -> float: ...
+    @property
+    def median_period(self) -> float: ...
+    @property
+    def period(self) -> float: ...
+    @property
+    def largest_gap(self) -> float: ...
+    @property
+    def largest_gap_index(self) -> int: ...
+    @property
+    def largest_deviation(self) -> float: ...
+
+@final
 class Experiment:
-    """An identification experiment: time (T,), q and optionally tau, qd, qdd (T, dof)."""
+    """An identification experiment: time (T,), q and optionally tau, qd, qdd (T, dof), made
+    joint-side by ``drives`` and put on a uniform clock (``clock="resample"``, the default)."""
 
     def __new__(
         cls, time: _Array, q: _Array, tau: Optional[_Array] = None, qd: Optional[_Array] = None,
-        qdd: Optional[_Array] = None,
+        qdd: Optional[_Array] = None, *, drives: Optional[Drives] = None,
+        clock: Literal["resample", "as_logged"] = "resample", resample_period: Optional[float] = None,
+        max_gap_periods: float = 5.0,
     ) -> "Experiment": ...
     @staticmethod
-    def from_record(path: _RecordPath, *, accept_gaps: bool = False) -> "Experiment": ...
+    def from_record(
+        path: _RecordPath, *, accept_gaps: bool = False, drives: Optional[Drives] = None,
+        clock: Literal["resample", "as_logged"] = "resample", resample_period: Optional[float] = None,
+        max_gap_periods: float = 5.0,
+    ) -> "Experiment": ...
     @staticmethod
     def from_csv(
-        path: _Path, q: List[str], tau: List[str] = ..., qd: List[str] = ..., qdd: List[str] = ...,
-        time: Optional[str] = None, sample_period: Optional[float] = None,
+        path: _Path, q: Sequence[Union[str, int]], tau: Sequence[Union[str, int]] = ...,
+        qd: Sequence[Union[str, int]] = ..., qdd: Sequence[Union[str, int]] = ...,
+        time: Optional[Union[str, int]] = None, sample_period: Optional[float] = None, *,
+        header: bool = True, drives: Optional[Drives] = None,
+        clock: Literal["resample", "as_logged"] = "resample", resample_period: Optional[float] = None,
+        max_gap_periods: float = 5.0,
     ) -> "Experiment": ...
     def slice(self, start: int, stop: int) -> "Experiment": ...
     @property
     def dof(self) -> int: ...
+    @property
+    def clock(self) -> ClockReport: ...
     @property
     def time(self) -> _F64: ...
     @property

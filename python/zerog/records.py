@@ -41,6 +41,10 @@ class RunMetadata:
     #: Log time of t = 0 [ns since the Unix epoch]; None means "now" when written.
     start_time_ns: Optional[int] = None
     notes: Dict[str, str] = field(default_factory=dict)
+    #: The drives between the logged joint state and the joints (``{"matrix": R by rows,
+    #: "torque_constants": N m/A per motor or absent, "positions": "motor" or "joint"}``),
+    #: applied by ``Experiment.from_record``; None for joint-side torques.
+    drives: Optional[Dict[str, Any]] = None
     zerog_version: str = _native.__version__
     format: str = FORMAT
 
@@ -81,6 +85,8 @@ class RunMetadata:
         }
         if self.start_time_ns is not None:
             d["start_time_ns"] = int(self.start_time_ns)
+        if self.drives is not None:
+            d["drives"] = dict(self.drives)
         return d
 
     @classmethod
@@ -94,6 +100,7 @@ class RunMetadata:
             mode=d.get("mode", ""),
             start_time_ns=d.get("start_time_ns"),
             notes=dict(d.get("notes", {})),
+            drives=d.get("drives"),
             zerog_version=d.get("zerog_version", ""),
             format=d.get("format", FORMAT),
         )

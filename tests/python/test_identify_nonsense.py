@@ -163,13 +163,16 @@ def test_epoch_time_stamps_are_uniform(model, design):
     held_out = experiment(model, design)
     for (measured, a), (_, b) in zip(epoch.predict(held_out, "ols"), from_zero.predict(held_out, "ols")):
         assert np.linalg.norm(a - b) <= 1e-5 * np.linalg.norm(measured)
-    # Real jitter (one stamp a tenth of a period late) is named by its sample.
+    # Real jitter (one stamp a tenth of a period late) is named by its sample when the clock
+    # is taken as logged; by default it is resampled (test_experiment_inputs.py).
     e = experiment(model, design, t0=1.7e9)
     t = e.time.copy()
     t[417] += 0.1 * (t[1] - t[0])
-    jittered = zerog.Experiment(t, e.q, e.tau, qd=e.qd, qdd=e.qdd)
+    jittered = zerog.Experiment(t, e.q, e.tau, qd=e.qd, qdd=e.qdd, clock="as_logged")
     with pytest.raises(zerog.IdentifyError, match="non-uniform: sample 417 is"):
         zerog.identify(model, jittered, **filtered)
+    with pytest.warns(UserWarning, match="resampled"):
+        assert zerog.Experiment(t, e.q, e.tau, qd=e.qd, qdd=e.qdd).clock.resampled
 
 
 def test_repeated_or_backward_time_names_the_sample():

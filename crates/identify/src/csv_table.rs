@@ -1,76 +1,110 @@
-//! A numeric CSV table: one header line of column names, then one line of numbers per sample,
-//! comma separated (no quoting: experiment logs are numbers). Values stay column by column,
-//! the layout the signal processing works on.
+//! A numeric CSV table for an experiment: the columns of a file read by zerog's one CSV reader
+//! ([`zerog_record::NumericCsv`]: the user-file protections, line numbers in every error),
+//! picked by name from a header row or by 0-based index in a file without one.
+
+use zerog_record::{NumericCsv, RecordError};
 
 use crate::error::IdentifyError;
 
-/// The columns of a CSV file, by name.
+/// A column of a CSV table: by its header name, or by its 0-based position.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CsvColumn {
+    /// The column with this header name.
+    Name(String),
+    /// The column at this 0-based position (the only way into a file without a header).
+    Index(usize),
+}
+
+impl From<&str> for CsvColumn {
+    fn from(name: &str) -> Self {
+        Self::Name(name.to_string())
+    }
+}
+
+impl From<String> for CsvColumn {
+    fn from(name: String) -> Self {
+        Self::Name(name)
+    }
+}
+
+impl From<usize> for CsvColumn {
+    fn from(index: usize) -> Self {
+        Self::Index(index)
+    }
+}
+
+/// The columns of a CSV file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CsvTable {
     /// Where the table came from (for error messages).
     pub source: String,
-    /// Column names, from the header.
+    /// Column names, from the header; empty for a file without one.
     pub names: Vec<String>,
     /// `columns[c][k]`: column `c`, sample `k`.
     pub columns: Vec<Vec<f64>>,
 }
 
-impl CsvTable {
-    /// Reads a CSV file.
-    pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self, IdentifyError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| IdentifyError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::parse(&text, &path.display().to_string())
-    }
-
-    /// Parses CSV text; `source` names it in errors.
-    pub fn parse(text: &str, source: &str) -> Result<Self, IdentifyError> {
-        let csv_error = |line: usize, message: String| IdentifyError::Csv {
-            path: source.to_string(),
+/// The record crate's reading error in the identification's terms.
+pub(crate) fn csv_error(e: RecordError) -> IdentifyError {
+    match e {
+        RecordError::Csv {
+            path,
             line,
             message,
-        };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty());
-        let (_, header) = lines
-            .next()
-            .ok_or_else(|| csv_error(1, "empty file, expected a header line".into()))?;
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
-        let mut columns = vec![Vec::new(); names.len()];
-        for (i, line) in lines {
-            let mut count = 0;
-            for (c, field) in line.split(',').enumerate() {
-                let field = field.trim();
-                if c >= names.len() {
-                    count = c + 1;
-                    continue;
-                }
-                let value: f64 = field.parse().map_err(|_| {
-                    csv_error(
-                        i + 1,
-                        format!("column '{}': '{field}' is not a number", names[c]),
-                    )
-                })?;
-                columns[c].push(value);
-                count = c + 1;
-            }
-            if count != names.len() {
-                return Err(csv_error(
-                    i + 1,
-                    format!("{count} fields, expected {} as in the header", names.len()),
-                ));
-            }
+        } => IdentifyError::Csv {
+            path,
+            line,
+            message,
+        },
+        RecordError::FileNotFound { path } => IdentifyError::Io {
+            path,
+            message: "no such file".into(),
+        },
+        RecordError::Io { path, message } => IdentifyError::Io { path, message },
+        RecordError::NotAFile { path, kind } => IdentifyError::Io {
+            path,
+            message: format!("{kind}, not a regular file"),
+        },
+        other => IdentifyError::Io {
+            path: String::new(),
+            message: other.to_string(),
+        },
+    }
+}
+
+impl CsvTable {
+    /// Reads a CSV file with a header row.
+    pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self, IdentifyError> {
+        Self::read_with(path, true)
+    }
+
+    /// Reads a CSV file, with a header row when `header`.
+    pub fn read_with(
+        path: impl AsRef<std::path::Path>,
+        header: bool,
+    ) -> Result<Self, IdentifyError> {
+        let path = path.as_ref();
+        let table = NumericCsv::read(path, header).map_err(csv_error)?;
+        Ok(Self::from_numeric(table, path.display().to_string()))
+    }
+
+    /// Parses CSV text with a header row; `source` names it in errors.
+    pub fn parse(text: &str, source: &str) -> Result<Self, IdentifyError> {
+        Self::parse_with(text, source, true)
+    }
+
+    /// Parses CSV text, with a header row when `header`.
+    pub fn parse_with(text: &str, source: &str, header: bool) -> Result<Self, IdentifyError> {
+        let table = NumericCsv::parse(text, source, header).map_err(csv_error)?;
+        Ok(Self::from_numeric(table, source.to_string()))
+    }
+
+    fn from_numeric(table: NumericCsv, source: String) -> Self {
+        Self {
+            source,
+            names: table.names.unwrap_or_default(),
+            columns: table.columns,
         }
-        Ok(Self {
-            source: source.to_string(),
-            names,
-            columns,
-        })
     }
 
     /// The number of rows (samples).
@@ -85,15 +119,39 @@ impl CsvTable {
 
     /// The column called `name`.
     pub fn column(&self, name: &str) -> Result<&[f64], IdentifyError> {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .map(|c| self.columns[c].as_slice())
-            .ok_or_else(|| IdentifyError::MissingColumn {
-                path: self.source.clone(),
-                column: name.to_string(),
-                available: self.names.clone(),
-            })
+        self.get(&CsvColumn::Name(name.to_string()))
+    }
+
+    /// The column `column` (by name or by index).
+    pub fn get(&self, column: &CsvColumn) -> Result<&[f64], IdentifyError> {
+        let index = match column {
+            CsvColumn::Name(name) => {
+                self.names.iter().position(|n| n == name).ok_or_else(|| {
+                    IdentifyError::MissingColumn {
+                        path: self.source.clone(),
+                        column: name.clone(),
+                        available: if self.names.is_empty() {
+                            vec!["no header: name columns by their 0-based index".into()]
+                        } else {
+                            self.names.clone()
+                        },
+                    }
+                })?
+            }
+            CsvColumn::Index(c) if *c < self.columns.len() => *c,
+            CsvColumn::Index(c) => {
+                return Err(IdentifyError::InvalidArgument {
+                    what: format!("{}: column index", self.source),
+                    value: c.to_string(),
+                    expected: format!(
+                        "an index below {} (0-based; the file has {} columns)",
+                        self.columns.len(),
+                        self.columns.len()
+                    ),
+                });
+            }
+        };
+        Ok(self.columns[index].as_slice())
     }
 
     /// The columns called `names`, in that order.
@@ -101,6 +159,14 @@ impl CsvTable {
         names
             .iter()
             .map(|n| self.column(n).map(<[f64]>::to_vec))
+            .collect()
+    }
+
+    /// The columns `columns` (by name or index), in that order.
+    pub fn select_columns(&self, columns: &[CsvColumn]) -> Result<Vec<Vec<f64>>, IdentifyError> {
+        columns
+            .iter()
+            .map(|c| self.get(c).map(<[f64]>::to_vec))
             .collect()
     }
 }
@@ -116,6 +182,16 @@ mod tests {
         assert_eq!(t.column("a").unwrap(), [1.0, 0.3]);
         assert_eq!(t.column("b").unwrap(), [2.5, -4.0]);
         assert_eq!(t.len(), 2);
+    }
+
+    #[test]
+    fn a_headerless_table_by_index() {
+        let t = CsvTable::parse_with("1,2\n3,4\n", "x", false).unwrap();
+        assert_eq!(t.get(&CsvColumn::Index(1)).unwrap(), [2.0, 4.0]);
+        let e = t.get(&CsvColumn::Index(2)).unwrap_err();
+        assert!(e.to_string().contains("an index below 2"), "{e}");
+        let e = t.column("a").unwrap_err();
+        assert!(e.to_string().contains("no header"), "{e}");
     }
 
     #[test]

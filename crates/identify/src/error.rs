@@ -58,6 +58,17 @@ pub enum IdentifyError {
         /// Its time.
         value: f64,
     },
+    /// Two stamps are further apart than the resampling may bridge.
+    ClockGap {
+        /// 0-based index of the sample after the gap.
+        index: usize,
+        /// The time before it (s).
+        previous: f64,
+        /// Its time (s).
+        value: f64,
+        /// The longest interval allowed (s).
+        limit: f64,
+    },
     /// Not enough samples (or rows) for what was asked.
     TooFewSamples {
         /// What needs them.
@@ -176,6 +187,17 @@ impl fmt::Display for IdentifyError {
                     )
                 }
             }
+            IdentifyError::ClockGap {
+                index,
+                previous,
+                value,
+                limit,
+            } => write!(
+                f,
+                "time: a gap of {} s between sample {} ({previous} s) and sample {index} ({value} s), expected at most {limit} s (max_gap_periods of the resampling period): interpolating across it would invent the motion there",
+                value - previous,
+                index.saturating_sub(1)
+            ),
             IdentifyError::TooFewSamples {
                 what,
                 needed,

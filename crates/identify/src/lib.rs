@@ -8,7 +8,9 @@
 //! The path of an experiment:
 //!
 //! 1. [`ExperimentRecord`] (from CSV, checked: lengths, finite values, increasing time), mapped
-//!    from motor to joint side by a [`Transmission`] (gear ratios, coupled wrists);
+//!    from motor to joint side by a [`Transmission`] (torque constants, gear ratios, coupled
+//!    wrists) and put on a uniform clock (a jittered or gappy log resampled), both said once
+//!    in [`ExperimentOptions`];
 //! 2. [`process_experiment`]: zero-phase [`ButterworthLowPass`] on the positions, central
 //!    differences, border trimming, `W` ([`observation_matrix`], in parallel), the same
 //!    [`Decimator`] on `τ` and every column of `W`, per-joint removal of slow rows;
@@ -61,6 +63,7 @@ mod differentiate;
 mod drive_terms;
 mod error;
 mod excitation_design;
+mod experiment_options;
 mod fourier_trajectory;
 mod identification;
 mod least_squares;
@@ -70,6 +73,7 @@ mod parameter_layout;
 mod physically_consistent;
 mod random;
 mod record;
+mod resampling;
 mod run_record;
 mod signal_processing;
 mod simulated_experiment;
@@ -81,7 +85,7 @@ pub use base_parameters::{BaseParameterOptions, BaseParameters, ColumnChoice};
 pub use butterworth::ButterworthLowPass;
 pub use compression::CompressedEquations;
 pub use conditioning::{condition_number, normalised_condition_number};
-pub use csv_table::CsvTable;
+pub use csv_table::{CsvColumn, CsvTable};
 pub use data_checks::{IdentifyLimits, IdentifyWarning, WarningCode};
 pub use decimation::Decimator;
 pub use differentiate::central_differences;
@@ -92,6 +96,7 @@ pub use excitation_design::{
     ExcitationParametrisation, ExcitationProgress, FUNDAMENTAL_RANGE, design_excitation,
     limit_violation, random_feasible_coefficients,
 };
+pub use experiment_options::ExperimentOptions;
 pub use fourier_trajectory::{Derivative, FourierTrajectory, basis};
 pub use identification::{Identification, IdentificationOptions, identify};
 pub use least_squares::{LeastSquaresEstimate, ordinary_least_squares, weighted_least_squares};
@@ -102,10 +107,11 @@ pub use physically_consistent::{
 };
 pub use random::SplitMix64;
 pub use record::{ClockDeviation, CsvColumns, ExperimentRecord, uniform_time};
+pub use resampling::{ClockHandling, ClockReport, ResampleOptions};
 pub use signal_processing::{IdentificationData, Processing, process_experiment};
 pub use simulated_experiment::{SimulationOptions, simulate_experiment};
 pub use structural::{random_motion, structural_base_parameters};
-pub use transmission::Transmission;
+pub use transmission::{PositionSide, Transmission};
 pub use validation::{
     ConsistencyReport, PredictionErrors, physical_consistency, prediction_errors,
     prediction_errors_within,

@@ -2,7 +2,7 @@
 //! accelerations and torques. Checked once when built (lengths, finite values, increasing time)
 //! so every later stage can rely on it.
 
-use crate::csv_table::CsvTable;
+use crate::csv_table::{CsvColumn, CsvTable};
 use crate::error::IdentifyError;
 
 /// One identification experiment. Signals are stored joint by joint: `q()[j][k]` is joint `j`
@@ -16,21 +16,25 @@ pub struct ExperimentRecord {
     tau: Option<Vec<Vec<f64>>>,
 }
 
-/// Which CSV columns hold which signal (see [`ExperimentRecord::from_csv`]).
+/// Which CSV columns hold which signal (see [`ExperimentRecord::from_csv`]): each by its
+/// header name or, in any file and the only way in a file without a header, by its 0-based
+/// index (`"q1".into()`, `0.into()`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CsvColumns {
+    /// `true` for a file without a header row (every line is a sample; columns by index).
+    pub headerless: bool,
     /// The time column (s); `None` with `sample_period` for a log without one.
-    pub time: Option<String>,
+    pub time: Option<CsvColumn>,
     /// Sample period (s) when there is no time column.
     pub sample_period: Option<f64>,
     /// Joint positions, one column per joint.
-    pub q: Vec<String>,
+    pub q: Vec<CsvColumn>,
     /// Joint velocities, if logged.
-    pub qd: Vec<String>,
+    pub qd: Vec<CsvColumn>,
     /// Joint accelerations, if logged.
-    pub qdd: Vec<String>,
-    /// Joint torques, if logged.
-    pub tau: Vec<String>,
+    pub qdd: Vec<CsvColumn>,
+    /// Joint torques (or motor currents, see `Transmission::with_torque_constants`), if logged.
+    pub tau: Vec<CsvColumn>,
 }
 
 /// The stamps of a record against the uniform grid of its mean period.
@@ -108,21 +112,18 @@ impl ExperimentRecord {
         Ok(self)
     }
 
-    /// Reads a record from one CSV file, the columns named by `columns`.
+    /// Reads a record from one CSV file, the columns picked by `columns`.
     pub fn from_csv(
         path: impl AsRef<std::path::Path>,
         columns: &CsvColumns,
     ) -> Result<Self, IdentifyError> {
-        Self::from_table(&CsvTable::read(path)?, columns)
+        Self::from_table(&CsvTable::read_with(path, !columns.headerless)?, columns)
     }
 
     /// Builds a record from the columns of a parsed table.
     pub fn from_table(table: &CsvTable, columns: &CsvColumns) -> Result<Self, IdentifyError> {
-        fn names(v: &[String]) -> Vec<&str> {
-            v.iter().map(String::as_str).collect()
-        }
         let time = match (&columns.time, columns.sample_period) {
-            (Some(name), _) => table.column(name)?.to_vec(),
+            (Some(column), _) => table.get(column)?.to_vec(),
             (None, Some(period)) if period > 0.0 && period.is_finite() => {
                 uniform_time(table.len(), period)
             }
@@ -134,15 +135,15 @@ impl ExperimentRecord {
                 });
             }
         };
-        let mut record = Self::new(time, table.select(&names(&columns.q))?)?;
+        let mut record = Self::new(time, table.select_columns(&columns.q)?)?;
         if !columns.qd.is_empty() {
-            record = record.with_velocities(table.select(&names(&columns.qd))?)?;
+            record = record.with_velocities(table.select_columns(&columns.qd)?)?;
         }
         if !columns.qdd.is_empty() {
-            record = record.with_accelerations(table.select(&names(&columns.qdd))?)?;
+            record = record.with_accelerations(table.select_columns(&columns.qdd)?)?;
         }
         if !columns.tau.is_empty() {
-            record = record.with_torques(table.select(&names(&columns.tau))?)?;
+            record = record.with_torques(table.select_columns(&columns.tau)?)?;
         }
         Ok(record)
     }
@@ -288,20 +289,6 @@ impl ExperimentRecord {
             qdd: self.qdd.as_ref().map(cut),
             tau: self.tau.as_ref().map(cut),
         })
-    }
-
-    /// The same sample times with new positions and torques, checked again (velocities and
-    /// accelerations are dropped: they belong to the old positions).
-    pub(crate) fn map_signals(
-        self,
-        q: Vec<Vec<f64>>,
-        tau: Option<Vec<Vec<f64>>>,
-    ) -> Result<Self, IdentifyError> {
-        let mut record = Self::new(self.time, q)?;
-        if let Some(tau) = tau {
-            record = record.with_torques(tau)?;
-        }
-        Ok(record)
     }
 }
 

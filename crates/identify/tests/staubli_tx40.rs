@@ -13,81 +13,38 @@
 //! a linear functional of this crate's parameters, checked to be identifiable from our base
 //! parameters (in the row space of `π* = C p`), and evaluated from our estimate.
 
-use std::path::PathBuf;
+mod real_logs;
 
-use zerog_dynamics::{ChainSelection, Model, RobotDescription};
-use zerog_identify::{
-    BaseParameterOptions, BaseParameters, CompressedEquations, CoupledDrive, CsvColumns, CsvTable,
-    DriveTerms, ExperimentRecord, LeastSquaresEstimate, ParameterLayout, Processing, Transmission,
-    faer::Mat, ordinary_least_squares, process_experiment, weighted_least_squares,
+use real_logs::{
+    TX40_PERIOD, tx40_dir, tx40_drives, tx40_joint_record, tx40_layout, tx40_model, tx40_motor_log,
+    tx40_processing,
 };
+use zerog_identify::{
+    BaseParameterOptions, BaseParameters, CompressedEquations, ExperimentOptions,
+    LeastSquaresEstimate, ParameterLayout, ordinary_least_squares, process_experiment,
+    weighted_least_squares,
+};
+use zerog_identify::{ExperimentRecord, Processing, faer::Mat};
 
-fn data_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/staubli_tx40")
+fn data_dir() -> std::path::PathBuf {
+    tx40_dir()
 }
 
-const RATIOS: [f64; 6] = [32.0, 32.0, 45.0, -48.0, 45.0, 32.0];
-const DQ_LIM: [f64; 6] = [0.0501, 0.0501, 0.0750, 0.0716, 0.0559, 0.1222];
-
+/// The log made joint-side by its drives, described once in the experiment's options (the
+/// clock is uniform: nothing is resampled).
 fn tx40_record() -> ExperimentRecord {
-    let joints: Vec<String> = (1..=6).map(|j| format!("Joint_{j}")).collect();
-    let columns = CsvColumns {
-        sample_period: Some(0.0002),
-        q: joints.clone(),
+    let options = ExperimentOptions {
+        drives: Some(tx40_drives()),
         ..Default::default()
     };
-    let positions = CsvTable::read(data_dir().join("pos_read_data.csv")).unwrap();
-    let torques = CsvTable::read(data_dir().join("curr_data.csv")).unwrap();
-    let names: Vec<&str> = joints.iter().map(String::as_str).collect();
-    let motor = ExperimentRecord::from_table(&positions, &columns)
-        .unwrap()
-        .with_torques(torques.select(&names).unwrap())
-        .unwrap();
-    let transmission = Transmission::from_ratios(&RATIOS)
-        .unwrap()
-        .with_coupling(5, 4, RATIOS[5])
-        .unwrap();
-    let mut record = transmission.to_joint_side(motor).unwrap();
-    let half_pi = std::f64::consts::FRAC_PI_2;
-    record
-        .offset_positions(&[0.0, -half_pi, half_pi, 0.0, 0.0, 0.0])
-        .unwrap();
+    let (record, clock) = tx40_joint_record(tx40_motor_log(), &options);
+    assert!(!clock.resampled, "{clock}");
     record
 }
 
-fn tx40_model() -> Model<f64, 6> {
-    RobotDescription::from_urdf_file(
-        data_dir().join("tx40_mdh_modified.urdf"),
-        &ChainSelection::default(),
-    )
-    .unwrap()
-    .to_model()
-    .unwrap()
-}
-
-fn tx40_layout() -> ParameterLayout {
-    ParameterLayout::new(
-        6,
-        DriveTerms {
-            torque_offsets: true,
-            coupled: vec![CoupledDrive::sum_of("m6", &[4, 5], 6)],
-        },
-    )
-    .unwrap()
-}
-
-/// The README's processing. (FIGAROH's script passes `ts·fc/2` as scipy's normalised cutoff,
-/// so its position filter is really at 25 Hz; with 25 Hz here the worst errors below drop from
-/// 1.9 % to 1.1 % (friction) and 1.5 % (well-identified): the README's 100 Hz is kept.)
+/// The README's processing at the log's 5 kHz (see `real_logs::tx40_processing`).
 fn processing() -> Processing {
-    Processing {
-        position_filter: Some((4, 100.0)),
-        border: 20,
-        decimation: 100,
-        decimation_filter_order: 8,
-        velocity_threshold: Some(DQ_LIM.to_vec()),
-        ..Processing::default()
-    }
+    tx40_processing(TX40_PERIOD)
 }
 
 /// One row of the reference file.

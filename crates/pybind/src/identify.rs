@@ -23,6 +23,9 @@ use zerog_identify::{
 use crate::arrays::{input, shape_str};
 use crate::dispatch::{AnyModel, with_dof};
 use crate::errors::{IdentifyError, guard};
+use crate::experiment_inputs::{
+    ColumnArg, PyClockReport, PyDrives, column, columns, experiment_options,
+};
 use crate::model::PyModel;
 use crate::references::{MAX_HARMONICS, PyFourierTrajectory, fourier};
 
@@ -156,23 +159,60 @@ fn array<'py>(py: Python<'py>, v: &[f64]) -> Py<PyArray1<f64>> {
 
 /// An identification experiment: sample times and joint positions, and where measured the
 /// velocities, accelerations and torques; checked once when built (finite values, increasing
-/// time, every signal as long as `time`).
+/// time, every signal as long as `time`). When built, the signals are made joint-side by the
+/// `drives`, if given, and put on a uniform clock: by default (`clock="resample"`) a jittered
+/// or gappy clock is resampled (`Experiment.clock` says what was done, and a warning too).
 #[pyclass(module = "zerog", name = "Experiment", frozen)]
 pub struct PyExperiment {
     record: ExperimentRecord,
+    clock: zerog_identify::ClockReport,
+}
+
+/// The record with the keyword options applied, and a `UserWarning` when it was resampled.
+fn prepared(
+    py: Python<'_>,
+    record: ExperimentRecord,
+    drives: Option<PyRef<'_, PyDrives>>,
+    clock: &str,
+    resample_period: Option<f64>,
+    max_gap_periods: f64,
+) -> PyResult<PyExperiment> {
+    let options = experiment_options(drives.as_deref(), clock, resample_period, max_gap_periods)?;
+    let (record, clock) = record.with_options(&options).map_err(identify_error)?;
+    if clock.resampled {
+        let message =
+            std::ffi::CString::new(format!("Experiment: {clock}")).expect("a report has no NUL");
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &message,
+            2,
+        )?;
+    }
+    Ok(PyExperiment { record, clock })
 }
 
 #[pymethods]
 impl PyExperiment {
     /// `time` of shape (T,) [s]; `q`, and `tau`, `qd`, `qdd` where given, of shape (T, dof).
+    /// `drives`: a `Drives` when the log is motor-side or `tau` holds currents. `clock`:
+    /// `"resample"` (default: a non-uniform clock is resampled onto the grid of
+    /// `resample_period`, default its median interval, by a natural cubic spline; a gap over
+    /// `max_gap_periods` periods is an error) or `"as_logged"`.
     #[new]
-    #[pyo3(signature = (time, q, tau=None, qd=None, qdd=None))]
+    #[pyo3(signature = (time, q, tau=None, qd=None, qdd=None, *, drives=None, clock="resample", resample_period=None, max_gap_periods=5.0))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         time: &Bound<'_, PyAny>,
         q: &Bound<'_, PyAny>,
         tau: Option<&Bound<'_, PyAny>>,
         qd: Option<&Bound<'_, PyAny>>,
         qdd: Option<&Bound<'_, PyAny>>,
+        drives: Option<PyRef<'_, PyDrives>>,
+        clock: &str,
+        resample_period: Option<f64>,
+        max_gap_periods: f64,
     ) -> PyResult<Self> {
         guard(|| {
             let t = input(time, "time")?;
@@ -209,16 +249,25 @@ impl PyExperiment {
             add(tau, "tau", ExperimentRecord::with_torques)?;
             add(qd, "qd", ExperimentRecord::with_velocities)?;
             add(qdd, "qdd", ExperimentRecord::with_accelerations)?;
-            Ok(Self { record })
+            prepared(py, record, drives, clock, resample_period, max_gap_periods)
         })
     }
 
     /// The measured joint state of a zerog run record (MCAP, or CSV for a `.csv` path). A
     /// damaged record is refused (RecordError naming the damage) unless `accept_gaps`, when a
-    /// warning says what was lost; a truncated one is read with a warning.
+    /// warning says what was lost; a truncated one is read with a warning. `drives`, `clock`,
+    /// `resample_period`, `max_gap_periods` as for `Experiment(...)`.
     #[staticmethod]
-    #[pyo3(signature = (path, *, accept_gaps=false))]
-    fn from_record(py: Python<'_>, path: &Bound<'_, PyAny>, accept_gaps: bool) -> PyResult<Self> {
+    #[pyo3(signature = (path, *, accept_gaps=false, drives=None, clock="resample", resample_period=None, max_gap_periods=5.0))]
+    fn from_record(
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        accept_gaps: bool,
+        drives: Option<PyRef<'_, PyDrives>>,
+        clock: &str,
+        resample_period: Option<f64>,
+        max_gap_periods: f64,
+    ) -> PyResult<Self> {
         guard(|| {
             let path = crate::records::record_path(path)?;
             if !path.exists() {
@@ -230,22 +279,30 @@ impl PyExperiment {
             let record = crate::records::read_run_file(py, &path, true)?;
             crate::records::check_gaps(py, &path, &record, accept_gaps)?;
             let record = ExperimentRecord::from_run_record(&record).map_err(identify_error)?;
-            Ok(Self { record })
+            prepared(py, record, drives, clock, resample_period, max_gap_periods)
         })
     }
 
-    /// A CSV log with a header row: the columns named for each signal, and either a time
-    /// column or a sample period.
+    /// A CSV log: the columns of each signal, by header name or by 0-based index (the only
+    /// way when `header=False`), and either a time column or a sample period. `drives`,
+    /// `clock`, `resample_period`, `max_gap_periods` as for `Experiment(...)`.
     #[staticmethod]
-    #[pyo3(signature = (path, q, tau=Vec::new(), qd=Vec::new(), qdd=Vec::new(), time=None, sample_period=None))]
+    #[pyo3(signature = (path, q, tau=Vec::new(), qd=Vec::new(), qdd=Vec::new(), time=None, sample_period=None, *, header=true, drives=None, clock="resample", resample_period=None, max_gap_periods=5.0))]
+    #[allow(clippy::too_many_arguments)]
     fn from_csv(
+        py: Python<'_>,
         path: PathBuf,
-        q: Vec<String>,
-        tau: Vec<String>,
-        qd: Vec<String>,
-        qdd: Vec<String>,
-        time: Option<String>,
+        q: Vec<ColumnArg>,
+        tau: Vec<ColumnArg>,
+        qd: Vec<ColumnArg>,
+        qdd: Vec<ColumnArg>,
+        time: Option<ColumnArg>,
         sample_period: Option<f64>,
+        header: bool,
+        drives: Option<PyRef<'_, PyDrives>>,
+        clock: &str,
+        resample_period: Option<f64>,
+        max_gap_periods: f64,
     ) -> PyResult<Self> {
         guard(|| {
             if !path.exists() {
@@ -255,15 +312,16 @@ impl PyExperiment {
                 )));
             }
             let columns = CsvColumns {
-                time,
+                headerless: !header,
+                time: time.map(|t| column(t, "time")).transpose()?,
                 sample_period,
-                q,
-                qd,
-                qdd,
-                tau,
+                q: columns(q, "q")?,
+                qd: columns(qd, "qd")?,
+                qdd: columns(qdd, "qdd")?,
+                tau: columns(tau, "tau")?,
             };
             let record = ExperimentRecord::from_csv(&path, &columns).map_err(identify_error)?;
-            Ok(Self { record })
+            prepared(py, record, drives, clock, resample_period, max_gap_periods)
         })
     }
 
@@ -278,13 +336,22 @@ impl PyExperiment {
                 )));
             }
             let record = self.record.slice(start..stop).map_err(identify_error)?;
-            Ok(Self { record })
+            Ok(Self {
+                record,
+                clock: self.clock.clone(),
+            })
         })
     }
 
     #[getter]
     fn dof(&self) -> usize {
         self.record.dof()
+    }
+
+    /// What was done to the clock when the experiment was built (a slice keeps its parent's).
+    #[getter]
+    fn clock(&self) -> PyClockReport {
+        PyClockReport::from(&self.clock)
     }
 
     #[getter]

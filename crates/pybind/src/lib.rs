@@ -11,6 +11,7 @@ mod arrays;
 mod controllers;
 mod dispatch;
 mod errors;
+mod experiment_inputs;
 mod identify;
 mod model;
 mod records;
@@ -39,6 +40,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::PyCascadedPdPlus>()?;
     m.add_class::<controllers::PyComputedTorque>()?;
     m.add_class::<identify::PyExperiment>()?;
+    m.add_class::<experiment_inputs::PyDrives>()?;
+    m.add_class::<experiment_inputs::PyClockReport>()?;
     m.add_class::<identify::PyIdentification>()?;
     m.add_class::<identify::PyEstimate>()?;
     m.add_class::<identify::PyConsistentEstimate>()?;

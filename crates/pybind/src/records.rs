@@ -161,6 +161,8 @@ fn metadata_from_dict(dict: &Bound<'_, PyAny>) -> PyResult<RunMetadata> {
     let given: serde_json::Map<String, serde_json::Value> =
         serde_json::from_str(&text).map_err(|e| PyValueError::new_err(format!("metadata: {e}")))?;
     let known = value.as_object_mut().expect("an object");
+    // Optional keys the defaults leave out when serialised.
+    known.entry("drives").or_insert(serde_json::Value::Null);
     for (k, v) in given {
         if !known.contains_key(&k) {
             return Err(PyValueError::new_err(format!(

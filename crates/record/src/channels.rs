@@ -100,7 +100,17 @@ impl Channel {
                     "mode": {"type": "string", "description": "ground (gravity compensated) or space (gravity term removed); empty if no controller ran"},
                     "zerog_version": {"type": "string"},
                     "start_time_ns": {"type": "integer", "minimum": 0, "description": "log time of t = 0 [ns since the Unix epoch]"},
-                    "notes": {"type": "object", "additionalProperties": {"type": "string"}}
+                    "notes": {"type": "object", "additionalProperties": {"type": "string"}},
+                    "drives": {
+                        "type": "object",
+                        "description": "the drives between the logged joint state and the joints: q_motor = matrix q, tau = matrix^T tau_motor, tau_motor = torque_constants * current",
+                        "properties": {
+                            "matrix": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}},
+                            "torque_constants": {"type": "array", "items": {"type": "number"}},
+                            "positions": {"type": "string", "enum": ["motor", "joint"]}
+                        },
+                        "required": ["matrix", "positions"]
+                    }
                 }),
                 &[
                     "format",

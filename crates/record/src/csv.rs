@@ -4,7 +4,8 @@
 //! tau_feedback_*, tau_switching_*, saturated_*, rate_limited_*` (joints 1-based). The
 //! reference and command must be sampled with the joint state (as a controller run is).
 //! Metadata and controller status stay in the MCAP file; a CSV read back gets placeholder
-//! metadata. Numbers are written in their shortest exact form, NaN as `NaN`.
+//! metadata. Numbers are written in their shortest exact form, NaN as `NaN`. Read through the
+//! one CSV reader (`csv_reader`).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -94,21 +95,24 @@ pub fn write_csv(path: impl AsRef<Path>, record: &Record) -> Result<(), RecordEr
 /// `q_*` and `qd_*` are required, `tau_*` is NaN when absent).
 pub fn read_csv(path: impl AsRef<Path>) -> Result<Record, RecordError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| RecordError::io(path, &e))?;
+    let text = crate::csv_reader::read_text(path)?;
     let name = path.display().to_string();
     let error = |line: usize, message: String| RecordError::Csv {
         path: name.clone(),
         line,
         message,
     };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
+    let mut rows: Vec<(usize, ::csv::StringRecord)> = Vec::new();
+    crate::csv_reader::for_each_row(&text, &name, |line, fields| {
+        rows.push((line, fields.clone()));
+        Ok(())
+    })?;
+    drop(text);
+    let mut lines = rows.into_iter();
     let (_, header) = lines
         .next()
         .ok_or_else(|| error(1, "empty file: expected a header row".into()))?;
-    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let columns: Vec<&str> = header.iter().collect();
     let find = |c: &str| columns.iter().position(|h| *h == c);
     let group = |g: &str| -> Vec<usize> {
         (1..)
@@ -156,9 +160,8 @@ pub fn read_csv(path: impl AsRef<Path>) -> Result<Record, RecordError> {
     let mut js = JointStateLog::default();
     let mut r = ReferenceLog::default();
     let mut c = CommandLog::default();
-    for (index, line) in lines {
-        let line_no = index + 1;
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+    for (line_no, line) in lines {
+        let cells: Vec<&str> = line.iter().collect();
         if cells.len() != columns.len() {
             return Err(error(
                 line_no,

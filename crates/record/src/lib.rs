@@ -14,6 +14,7 @@
 
 mod channels;
 mod csv;
+mod csv_reader;
 mod damage;
 mod error;
 mod mcap_scan;
@@ -23,15 +24,16 @@ mod record;
 mod step_buffer;
 mod writer;
 
+pub use crate::csv::{read_csv, write_csv};
 pub use channels::{
     Channel, Command, ControllerStatus, FORMAT, Fault, JointState, MESSAGE_ENCODING, Reference,
     SCHEMA_ENCODING, Values,
 };
-pub use csv::{read_csv, write_csv};
+pub use csv_reader::{MAX_CSV_BYTES, NumericCsv};
 pub use damage::{DamagedSpan, describe as describe_damage};
 pub use error::RecordError;
 pub use mcap_scan::MAX_CHUNK_BYTES;
-pub use metadata::{RunMetadata, urdf_sha256};
+pub use metadata::{Drives, RunMetadata, urdf_sha256};
 pub use reader::{
     ReadOptions, read_record, read_record_bytes, read_record_bytes_with, read_record_with,
 };

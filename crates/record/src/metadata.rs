@@ -36,6 +36,24 @@ pub struct RunMetadata {
     /// Anything else worth keeping, as text.
     #[serde(default)]
     pub notes: BTreeMap<String, String>,
+    /// The drives between the logged joint state and the joints, when the log holds motor
+    /// angles or motor currents: said once here, applied when the record is identified.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drives: Option<Drives>,
+}
+
+/// A run's drives, as the record carries them (the identification's `Transmission`): motor
+/// angles `q_m = R q`, joint torques `τ = Rᵀ τ_m`, motor torques `τ_m = k_t i` from currents.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Drives {
+    /// `R` by rows: turns of motor `m` per turn of joint `j` (gear ratios on the diagonal, a
+    /// coupled wrist off it).
+    pub matrix: Vec<Vec<f64>>,
+    /// N·m per A of each motor, when the logged torques are motor currents.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_constants: Option<Vec<f64>>,
+    /// `motor` (the logged positions are motor angles) or `joint` (joint encoders).
+    pub positions: String,
 }
 
 impl RunMetadata {
@@ -57,6 +75,7 @@ impl RunMetadata {
             zerog_version: env!("CARGO_PKG_VERSION").to_string(),
             start_time_ns,
             notes: BTreeMap::new(),
+            drives: None,
         }
     }
 
@@ -101,6 +120,12 @@ impl RunMetadata {
         map.insert("start_time_ns".into(), self.start_time_ns.to_string());
         for (k, v) in &self.notes {
             map.insert(format!("notes.{k}"), v.clone());
+        }
+        if let Some(d) = &self.drives {
+            map.insert(
+                "drives".into(),
+                serde_json::to_string(d).unwrap_or_default(),
+            );
         }
         map
     }
