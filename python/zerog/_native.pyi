@@ -20,7 +20,7 @@ __all__ = [
     "Model", "ModelError", "ModelInUseError", "PdPlus", "QuinticMove", "RecordError", "RecordWriter", "Reference",
     "Status", "UrdfError", "VariableStructure", "read_csv", "read_record", "urdf_sha256",
     "write_csv", "write_record", "__version__",
-    "DEFAULT_ROBOT_URDF", "ConsistentEstimate", "Estimate", "ExcitationDesign", "Experiment",
+    "DEFAULT_ROBOT_URDF", "ConsistentEstimate", "Estimate", "ExcitationDesign", "Experiment", "Drives", "ClockReport",
     "Identification", "IdentifyError", "IdentifyWarning", "PredictionErrors", "design_excitation", "identify",
     "physical_consistency", "excitation_limits",
 ]
