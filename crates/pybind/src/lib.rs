@@ -11,6 +11,7 @@ mod arrays;
 mod controllers;
 mod dispatch;
 mod errors;
+mod experiment_inputs;
 mod identify;
 mod model;
 mod records;
@@ -50,6 +51,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     #[cfg(unix)]
     m.add_class::<servo_loop::PyServoLoop>()?;
     m.add_class::<identify::PyExperiment>()?;
+    m.add_class::<experiment_inputs::PyDrives>()?;
+    m.add_class::<experiment_inputs::PyClockReport>()?;
     m.add_class::<identify::PyIdentification>()?;
     m.add_class::<identify::PyEstimate>()?;
     m.add_class::<identify::PyConsistentEstimate>()?;
