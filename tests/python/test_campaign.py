@@ -160,6 +160,10 @@ def test_a_new_campaign_into_an_existing_one_is_refused(inline, capsys):
         (["--workers", "0"], "workers: expected an integer"),
         (["--resume"], "does not exist: --resume continues a campaign"),
         (["--rated-payload", "-1"], "rated payload"),
+        (["--address", "garbage"], "address: expected a Ray cluster address"),
+        (["--address", "head:99999"], "address: expected a Ray cluster address"),
+        (["--seed", str(2**63)], "seed: expected an integer in [0, 2^63)"),
+        (["--urdf", ""], "URDF: expected a path, got an empty one"),
     ],
 )
 def test_bad_input_is_one_line_before_any_work(tmp_path, capsys, args, words):
@@ -204,3 +208,9 @@ def test_the_command_resumes_a_campaign_with_its_own_options(inline, tmp_path, c
     assert rows_of(copy) == rows_of(out)
     assert main(["--resume", "--out", str(copy), "--duration", "3", "--no-progress"]) == 2
     assert "was run with duration = 2.0, not 3.0" in capsys.readouterr().err
+
+
+def test_an_empty_out_is_one_line(capsys):
+    assert main(["--out", ""]) == 2
+    err = capsys.readouterr().err
+    assert "output folder: expected a path, got an empty one" in err and err.count("\n") == 1

@@ -15,9 +15,10 @@ from ..records import write_record
 from .basis import basis_from_state, basis_to_state, identify_arm, make_basis
 from .executor import LOST, Inline, OnRay
 from .folder import open_folder, read_state, write_state
-from .options import CampaignError, CampaignOptions, check
-from .results import ResultsTable, row_key
-from .runs import MODES, Basis, RunResult, RunSpec, row_columns
+from .options import MAX_PLANTS, CampaignError, CampaignOptions, check
+from .results import ResultsTable, usable_rows
+from .runs import MODES, Basis, RunResult, RunSpec, plant_draw, row_columns
+from .scenarios import FAMILIES
 from .tuning import Tuning
 
 RESULTS = "results.csv"
@@ -111,10 +112,7 @@ def run_campaign(
         basis = basis_from_state(state["basis"])
         dof = len(basis.nominal.damping)
         table = ResultsTable(folder / RESULTS, row_columns(dof))
-        try:
-            done = {k for k, r in _latest(table.read(warnings.append)).items() if not str(r["error"]).startswith(LOST)}
-        except ValueError as e:
-            raise CampaignError(str(e)) from None
+        done = {k for k, r in _read(table, basis, o, warnings).items() if not str(r["error"]).startswith(LOST)}
         todo = [s for s in _specs(o) if s.key not in done]
         progress(
             f"runs: {len(todo)} to run ({len(done)} already in {RESULTS}), {o.duration:g} s each, "
@@ -151,7 +149,7 @@ def run_campaign(
     finally:
         if own_pool and pool is not None:
             pool.close()
-    rows = list(_latest(table.read(warnings.append)).values())
+    rows = list(_read(table, basis, o, warnings).values())
     warnings += list(state["tuning"]["warnings"])
     result = CampaignResult(
         folder=folder, basis=basis, rows=rows, state=state, ran=ran, seconds=time.perf_counter() - started,
@@ -162,10 +160,25 @@ def run_campaign(
     return result
 
 
-def _latest(rows: List[Dict[str, Any]]) -> Dict[Tuple[str, int, str, str], Dict[str, Any]]:
-    """The last row of each run: a run lost with its worker and run again on ``--resume`` has
-    two rows, the later one counts."""
-    return {row_key(r): r for r in rows}
+def _read(table: ResultsTable, basis: Basis, o: CampaignOptions, warnings: List[str]) -> Dict[Tuple[str, int, str, str], Dict[str, Any]]:
+    """The last usable row of each run in ``table`` (see :func:`usable_rows`); a warning
+    already given is not repeated."""
+
+    def expected(row: Dict[str, Any]) -> Optional[Dict[str, Any]]:
+        if row["scenario"] not in FAMILIES or row["controller"] not in o.controllers or row["mode"] not in MODES:
+            return None
+        if row["plant"] >= MAX_PLANTS:
+            return None
+        return plant_draw(basis, row["scenario"], row["plant"]).parameters(basis.nominal)
+
+    def warn(text: str) -> None:
+        if text not in warnings:
+            warnings.append(text)
+
+    try:
+        return usable_rows(table.read(warn), expected, LOST, warn, RESULTS)
+    except ValueError as e:
+        raise CampaignError(f"{e}: the campaign cannot continue from it; move it aside to run every run again") from None
 
 
 def _keep_record(folder: Path, spec: RunSpec, result: RunResult) -> None:

@@ -4,6 +4,7 @@ the controllers and the identification's numbers)."""
 
 from __future__ import annotations
 
+import re
 import reprlib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -21,6 +22,10 @@ class CampaignError(BenchError):
 
 #: More plants per scenario than this is a typo: 10 000 plants resolve a 1 % effect.
 MAX_PLANTS = 10_000
+#: Seeds are below this (the bench's bound: a seed is a signed 64-bit integer).
+SEEDS = 2**63
+#: A Ray address as ``ray.init`` takes it: ``auto``, or a host and a port, optionally ``ray://``.
+_ADDRESS = re.compile(r"(?:ray://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+):([0-9]{1,5})")
 #: More workers than this is not one machine's cores.
 MAX_WORKERS = 4096
 
@@ -62,12 +67,18 @@ class CampaignOptions:
 def check(options: CampaignOptions) -> CampaignOptions:
     """``options`` with its paths as :class:`Path`, or the first problem as a
     :class:`CampaignError`."""
-    o = replace(
-        options,
-        urdf=None if options.urdf is None else _as_path(options.urdf, "URDF"),
-        gains=None if options.gains is None else _as_path(options.gains, "gains file"),
-        out=_as_path(options.out, "output folder"),
-    )
+    try:
+        o = replace(
+            options,
+            urdf=None if options.urdf is None else _as_path(options.urdf, "URDF"),
+            gains=None if options.gains is None else _as_path(options.gains, "gains file"),
+            out=_as_path(options.out, "output folder"),
+        )
+    except BenchError as e:
+        raise CampaignError(str(e)) from None
+    # The bench's own bound, checked here before the campaign's folder is made.
+    if not _is_int(o.seed) or not 0 <= o.seed < SEEDS:
+        raise CampaignError(f"seed: expected an integer in [0, 2^63), got {reprlib.repr(o.seed)}")
     if not _is_int(o.plants) or not 1 <= o.plants <= MAX_PLANTS:
         raise CampaignError(f"plants: expected an integer from 1 to {MAX_PLANTS}, got {reprlib.repr(o.plants)}")
     if not o.scenarios or any(s not in FAMILIES for s in o.scenarios) or len(set(o.scenarios)) != len(o.scenarios):
@@ -77,8 +88,10 @@ def check(options: CampaignOptions) -> CampaignOptions:
     _check(lambda: _check_number("duration", o.duration, 1.0, MAX_DURATION, "s"))
     if o.workers is not None and (not _is_int(o.workers) or not 1 <= o.workers <= MAX_WORKERS):
         raise CampaignError(f"workers: expected an integer from 1 to {MAX_WORKERS}, got {reprlib.repr(o.workers)}")
-    if o.address is not None and (not isinstance(o.address, str) or not o.address.strip()):
-        raise CampaignError(f"address: expected a Ray cluster address (host:port, or 'auto'), got {reprlib.repr(o.address)}")
+    if o.address is not None and not _is_address(o.address):
+        raise CampaignError(
+            f"address: expected a Ray cluster address (host:port, ray://host:port, or 'auto'), got {reprlib.repr(o.address)}"
+        )
     if o.address is not None and o.workers is not None:
         raise CampaignError("workers: a cluster (--address) has the workers it has; give --workers only for a local campaign")
     if o.rated_payload is not None:
@@ -95,3 +108,14 @@ def _check(test: Any) -> None:
         test()
     except BenchError as e:
         raise CampaignError(str(e)) from None
+
+
+def _is_address(address: Any) -> bool:
+    """``address`` has the form of a Ray cluster's address (whether it answers is known only
+    when the campaign joins it)."""
+    if not isinstance(address, str):
+        return False
+    if address == "auto":
+        return True
+    found = _ADDRESS.fullmatch(address)
+    return found is not None and 1 <= int(found.group(1)) <= 65535
