@@ -118,3 +118,32 @@ def test_a_fifo_in_place_of_the_table_is_refused_without_waiting(tmp_path):
     os.mkfifo(tmp_path / "results.csv")
     with pytest.raises(ValueError, match="is not a regular file"):
         ResultsTable(tmp_path / "results.csv", COLUMNS).read(lambda _: None)
+
+
+@pytest.mark.parametrize(
+    "state, words",
+    [
+        ("[]", "is not the state this campaign wrote (it lacks options, basis, tuning, identification)"),
+        ('{"options": 5, "basis": {}, "tuning": {}, "identification": {}}', "it lacks options"),
+        ('{"options": {"dura', "cannot be read (Unterminated string"),
+        ("[" * 100000, "cannot be read (maximum recursion depth"),
+        ('{"options": {}, "basis": {}, "tuning": {}, "identification": {}}', "no option 'duration'"),
+        (None, "it is not a regular file; a link is not followed"),
+    ],
+)
+def test_a_damaged_campaign_state_is_one_line_on_resume(tmp_path, capsys, state, words):
+    from zerog.campaign import main
+    from zerog.campaign.folder import MARKER, STATE
+
+    folder = tmp_path / "campaign"
+    folder.mkdir()
+    (folder / MARKER).write_text('{"kind": "zerog campaign", "version": 1}')
+    if state is None:
+        os.mkfifo(folder / STATE)  # read as it is, a FIFO would block the campaign
+    else:
+        (folder / STATE).write_text(state)
+    before = sorted(p.name for p in folder.iterdir())
+    assert main(["--resume", "--out", str(folder), "--no-progress", "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1
+    assert sorted(p.name for p in folder.iterdir()) == before

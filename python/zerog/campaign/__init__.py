@@ -22,7 +22,7 @@ from typing import Any, Dict, List, Optional
 from ..bench import _one_line, _OneLineParser
 from ..bench.gains import controller_name
 from .campaign import CampaignResult, run_campaign
-from .folder import is_campaign, read_state
+from .folder import STATE, is_campaign, read_state
 from .options import CampaignError, CampaignOptions
 from .scenarios import FAMILIES, ScenarioError, scenario_names
 
@@ -77,6 +77,8 @@ def _options(args: argparse.Namespace) -> CampaignOptions:
         if state is not None:
             for key, stored in _RESUMED.items():
                 if given[key] is None:
+                    if stored not in state["options"]:
+                        raise CampaignError(f"{str(Path(args.out) / STATE)!r} is not the state this campaign wrote (no option {stored!r})")
                     given[key] = state["options"][stored]
     values = {k: v for k, v in given.items() if v is not None}
     if "bandwidths" in values:
@@ -98,7 +100,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     try:
         options = _options(args)
-    except (ValueError, ScenarioError) as e:
+    except (ValueError, TypeError, ScenarioError) as e:
         print(f"zerog campaign: {_one_line(str(e))}", file=sys.stderr)
         return 2
     start = time.perf_counter()

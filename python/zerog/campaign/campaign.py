@@ -79,7 +79,17 @@ def run_campaign(
     warnings: List[str] = []
     state = read_state(folder) if o.resume else None
     if state is not None:
-        _check_resume(o, state)
+        try:
+            _check_resume(o, state)
+            basis_from_state(state["basis"])
+            list(state["tuning"]["warnings"])
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
+            if isinstance(e, CampaignError):
+                raise
+            raise CampaignError(
+                f"{str(folder / 'campaign.json')!r} is not the state this campaign wrote ({type(e).__name__}: {e}): "
+                "the campaign cannot continue; start a new one"
+            ) from None
     own_pool = pool is None
     given = pool
 

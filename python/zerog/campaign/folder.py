@@ -63,15 +63,38 @@ def open_folder(out: Path, resume: bool) -> Path:
     return folder.target
 
 
+#: A campaign's state is the URDF text, the identified parameters and the gains: far below this.
+_STATE_MAX_BYTES = 2**28
+#: What a state holds, each a JSON object.
+_STATE_PARTS = ("options", "basis", "tuning", "identification")
+
+
 def read_state(folder: Path) -> Optional[Dict[str, Any]]:
+    """The campaign's state (``None``: it was interrupted before its identification was
+    kept); a state that is not the one the campaign wrote is a :class:`CampaignError`."""
     path = folder / STATE
-    if not path.exists():
-        return None
+    damaged = f"{str(path)!r} is not the state this campaign wrote"
     try:
-        data: Dict[str, Any] = json.loads(path.read_text())
-    except (OSError, ValueError) as e:
-        raise CampaignError(f"{str(path)!r} cannot be read ({e}): the campaign cannot continue; start a new one") from None
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return None
+    except OSError as e:
+        raise CampaignError(f"{str(path)!r} cannot be read ({e.strerror or e}): the campaign cannot continue") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise CampaignError(f"{damaged} (it is not a regular file; a link is not followed): the campaign cannot continue")
+    if info.st_size > _STATE_MAX_BYTES:
+        raise CampaignError(f"{damaged} (it has {info.st_size} bytes): the campaign cannot continue")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError) as e:
+        raise CampaignError(f"{str(path)!r} cannot be read ({_first_line(e)}): the campaign cannot continue; start a new one") from None
+    if not isinstance(data, dict) or not all(isinstance(data.get(k), dict) for k in _STATE_PARTS):
+        raise CampaignError(f"{damaged} (it lacks {', '.join(_STATE_PARTS)}): the campaign cannot continue; start a new one")
     return data
+
+
+def _first_line(error: BaseException) -> str:
+    return (str(error).strip().splitlines() or [type(error).__name__])[0]
 
 
 def write_state(folder: Path, state: Dict[str, Any]) -> None:
