@@ -147,3 +147,43 @@ def test_a_damaged_campaign_state_is_one_line_on_resume(tmp_path, capsys, state,
     err = capsys.readouterr().err
     assert words in err and err.count("\n") == 1
     assert sorted(p.name for p in folder.iterdir()) == before
+
+
+@pytest.mark.parametrize(
+    "make, words",
+    [
+        (lambda f, outside: os.symlink(outside, f / "report.md"), "report.md' is a symbolic link"),
+        (lambda f, outside: os.symlink(outside.parent, f / "records"), "records' is a symbolic link"),
+        (lambda f, outside: ((f / "figures").mkdir(), os.symlink(outside, f / "figures" / "box_ground.png")), "box_ground.png' is a symbolic link"),
+        (lambda f, outside: os.mkfifo(f / "summary.json"), "summary.json' is not a regular file"),
+        (lambda f, outside: (f / "identification").write_text("x"), "identification' is not a folder"),
+    ],
+)
+def test_resume_never_writes_through_a_link_put_into_the_campaign(tmp_path, capsys, make, words):
+    from zerog.campaign import main
+    from zerog.campaign.folder import MARKER
+
+    outside = tmp_path / "thesis.tex"
+    outside.write_text("keep me")
+    folder = tmp_path / "campaign"
+    folder.mkdir()
+    (folder / MARKER).write_text('{"kind": "zerog campaign", "version": 1}')
+    make(folder, outside)
+    assert main(["--resume", "--out", str(folder), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "move it out of the campaign folder" in err and err.count("\n") == 1
+    assert outside.read_text() == "keep me"
+
+
+def test_a_bench_report_folder_is_refused_without_offering_overwrite(tmp_path, capsys):
+    from zerog.bench.report_folder import MARKER as BENCH_MARKER
+    from zerog.campaign import main
+
+    report = tmp_path / "report"
+    report.mkdir()
+    (report / "report.md").write_text("a bench report")
+    (report / BENCH_MARKER).write_text('{"kind": "zerog bench report", "files": ["report.md"]}')
+    assert main(["--out", str(report), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "holds a zerog bench report: a campaign goes into a new or empty folder" in err and "--overwrite" not in err
+    assert sorted(p.name for p in report.iterdir()) == sorted([BENCH_MARKER, "report.md"])

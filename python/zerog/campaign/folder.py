@@ -13,6 +13,7 @@ import stat
 from pathlib import Path
 from typing import Any, Dict, Optional
 
+from ..bench.report_folder import MARKER as BENCH_MARKER
 from ..bench.report_folder import claim
 from .options import CampaignError
 
@@ -49,9 +50,12 @@ def open_folder(out: Path, resume: bool) -> Path:
             raise CampaignError(f"{name} is a symbolic link: give the folder it points to, zerog does not follow links")
         if not stat.S_ISDIR(info.st_mode) or not is_campaign(target):
             raise CampaignError(f"{name} is not a zerog campaign (it has no {MARKER}): --resume continues only a campaign")
+        _check_own_entries(target)
         return target
     if target.is_dir() and not target.is_symlink() and is_campaign(target):
         raise CampaignError(f"{name} holds a zerog campaign: pass --resume to continue it, or choose another --out")
+    if target.is_dir() and not target.is_symlink() and (target / BENCH_MARKER).exists():
+        raise CampaignError(f"{name} holds a zerog bench report: a campaign goes into a new or empty folder; choose another --out")
     folder = claim(target, False, CampaignError)
     try:
         (folder.staging / MARKER).write_text(json.dumps({"kind": _KIND, "version": 1}))
@@ -67,6 +71,41 @@ def open_folder(out: Path, resume: bool) -> Path:
 _STATE_MAX_BYTES = 2**28
 #: What a state holds, each a JSON object.
 _STATE_PARTS = ("options", "basis", "tuning", "identification")
+
+
+#: What a campaign writes into its folder: files, and folders of files.
+_OWN_FILES = (STATE, STATE + ".part", "results.csv", "report.md", "summary.json")
+_OWN_FOLDERS = ("identification", "records", "figures")
+
+
+def _check_own_entries(folder: Path) -> None:
+    """Every name a resumed campaign writes to is what it wrote there (a regular file, or a
+    real folder of regular files), never a link or a FIFO put there since: the campaign
+    writes only inside its own folder, and never waits on a pipe."""
+
+    def refuse(path: Path, what: str) -> None:
+        raise CampaignError(
+            f"{str(path)!r} is {what}, not what the campaign wrote there: move it out of the campaign folder to --resume"
+        )
+
+    for name in _OWN_FILES + _OWN_FOLDERS:
+        path = folder / name
+        try:
+            mode = os.lstat(path).st_mode
+        except FileNotFoundError:
+            continue
+        if stat.S_ISLNK(mode):
+            refuse(path, "a symbolic link")
+        if name in _OWN_FILES and not stat.S_ISREG(mode):
+            refuse(path, "not a regular file")
+        if name in _OWN_FOLDERS:
+            if not stat.S_ISDIR(mode):
+                refuse(path, "not a folder")
+            for entry in os.scandir(path):
+                if entry.is_symlink():
+                    refuse(Path(entry.path), "a symbolic link")
+                if not entry.is_file(follow_symlinks=False):
+                    refuse(Path(entry.path), "not a regular file")
 
 
 def read_state(folder: Path) -> Optional[Dict[str, Any]]:
