@@ -187,3 +187,21 @@ def test_a_bench_report_folder_is_refused_without_offering_overwrite(tmp_path, c
     err = capsys.readouterr().err
     assert "holds a zerog bench report: a campaign goes into a new or empty folder" in err and "--overwrite" not in err
     assert sorted(p.name for p in report.iterdir()) == sorted([BENCH_MARKER, "report.md"])
+
+
+def test_an_interrupted_campaign_says_what_it_kept(tmp_path, monkeypatch, capsys):
+    import zerog.campaign as command
+    from zerog.campaign.folder import MARKER
+
+    def interrupted(options, progress):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(command, "run_campaign", interrupted)
+    assert command.main(["--out", str(tmp_path / "new"), "--no-progress"]) == 130
+    err = capsys.readouterr().err
+    assert "nothing was kept" in err and "--resume" not in err and err.count("\n") == 1
+    kept = tmp_path / "kept"
+    kept.mkdir()
+    (kept / MARKER).write_text('{"kind": "zerog campaign", "version": 1}')
+    assert command.main(["--resume", "--out", str(kept), "--no-progress"]) == 130
+    assert "every finished run is in" in capsys.readouterr().err

@@ -113,7 +113,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f"zerog campaign needs the campaign extras (pip install 'zerog[campaign]'): {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"zerog campaign: interrupted; every finished run is in {str(options.out)!r}: --resume continues", file=sys.stderr)
+        print(f"zerog campaign: interrupted; {_kept(Path(options.out))}", file=sys.stderr)
         return 130
     except OSError as e:
         print(f"zerog campaign: cannot write to {str(options.out)!r} ({e.strerror or e}); --resume continues", file=sys.stderr)
@@ -124,3 +124,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     print(result.summary["verdict"])
     print(f"report: {result.report_path}")
     return 0
+
+
+def _kept(out: Path) -> str:
+    """What an interrupted campaign left in ``out``, and how to go on."""
+    if not is_campaign(out):
+        # Interrupted before anything was kept: the folder it made is removed again.
+        return f"nothing was kept, {str(out)!r} is as it was: run the command again to start"
+    return f"every finished run is in {str(out)!r}: --resume continues"
