@@ -205,3 +205,17 @@ def test_an_interrupted_campaign_says_what_it_kept(tmp_path, monkeypatch, capsys
     (kept / MARKER).write_text('{"kind": "zerog campaign", "version": 1}')
     assert command.main(["--resume", "--out", str(kept), "--no-progress"]) == 130
     assert "every finished run is in" in capsys.readouterr().err
+
+
+def test_a_ray_cluster_that_cannot_be_joined_is_one_typed_error(monkeypatch):
+    ray = pytest.importorskip("ray")
+    from zerog.campaign.executor import OnRay
+    from zerog.campaign.options import CampaignError
+
+    def refused(**kwargs):
+        raise ConnectionError("Could not find any running Ray instance.\nPlease start one")
+
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", refused)
+    with pytest.raises(CampaignError, match=r"cannot join the Ray cluster at 'head:6379' \(ConnectionError: Could not find any running Ray instance.\)"):
+        OnRay(address="head:6379")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 from typing import Any, Dict, Iterator, Optional, Sequence, Tuple
 
+from .options import CampaignError
 from .runs import Basis, RunResult, RunSpec, plant_draw, run_one
 
 #: How often Ray runs a task again whose worker died before it gives up on that run.
@@ -43,10 +44,15 @@ class OnRay:
         self._ray = ray
         self._started = False
         if not ray.is_initialized():
-            if address:
-                ray.init(address=address, logging_level=logging.WARNING)
-            else:
-                ray.init(num_cpus=workers, include_dashboard=False, logging_level=logging.WARNING)
+            try:
+                if address:
+                    ray.init(address=address, logging_level=logging.WARNING)
+                else:
+                    ray.init(num_cpus=workers, include_dashboard=False, logging_level=logging.WARNING)
+            except (ConnectionError, RuntimeError, ValueError, TimeoutError) as e:
+                where = f"join the Ray cluster at {address!r}" if address else "start a local Ray instance"
+                first = (str(e).strip().splitlines() or [type(e).__name__])[0]
+                raise CampaignError(f"cannot {where} ({type(e).__name__}: {first}); --resume continues once it can") from None
             self._started = True
         self.workers = int(ray.cluster_resources().get("CPU", 1))  # type: ignore[no-untyped-call,unused-ignore]
         where = f"the Ray cluster at {address}" if address else "a local Ray instance"
