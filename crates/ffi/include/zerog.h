@@ -32,43 +32,43 @@
 
 // 64-bit words of a [`ZerogModelF64`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_MODEL_F64_WORDS 438
+#define ZEROG_MODEL_F64_WORDS 444
 
 // 64-bit words of a [`ZerogModelF32`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_MODEL_F32_WORDS 220
+#define ZEROG_MODEL_F32_WORDS 223
 
 // 64-bit words of a [`ZerogPdPlusF64`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_PD_PLUS_F64_WORDS 583
+#define ZEROG_PD_PLUS_F64_WORDS 589
 
 // 64-bit words of a [`ZerogPdPlusF32`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_PD_PLUS_F32_WORDS 294
+#define ZEROG_PD_PLUS_F32_WORDS 297
 
 // 64-bit words of a [`ZerogVsF64`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_VS_F64_WORDS 595
+#define ZEROG_VS_F64_WORDS 601
 
 // 64-bit words of a [`ZerogVsF32`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_VS_F32_WORDS 300
+#define ZEROG_VS_F32_WORDS 303
 
 // 64-bit words of a [`ZerogCascadeF64`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_CASCADE_F64_WORDS 610
+#define ZEROG_CASCADE_F64_WORDS 616
 
 // 64-bit words of a [`ZerogCascadeF32`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_CASCADE_F32_WORDS 308
+#define ZEROG_CASCADE_F32_WORDS 311
 
 // 64-bit words of a [`ZerogComputedTorqueF64`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_COMPUTED_TORQUE_F64_WORDS 583
+#define ZEROG_COMPUTED_TORQUE_F64_WORDS 589
 
 // 64-bit words of a [`ZerogComputedTorqueF32`]: the size of the value it holds (with its tag, or its
 // constructor's result while it is built), as measured on the build machine.
-#define ZEROG_COMPUTED_TORQUE_F32_WORDS 294
+#define ZEROG_COMPUTED_TORQUE_F32_WORDS 297
 
 // What a call did. A `uint32_t` in C.
 enum ZerogStatus

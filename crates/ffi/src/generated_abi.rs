@@ -17,7 +17,7 @@ use crate::{ZerogPdPlusGains, ZerogVsGains, ZerogCascadeGains, ZerogComputedTorq
 
 /// 64-bit words of a [`ZerogModelF64`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_MODEL_F64_WORDS: usize = 438;
+pub const ZEROG_MODEL_F64_WORDS: usize = 444;
 
 /// A model (URDF kinematics, parameters, gravity) and its scratch workspace, in `f64`.
 #[repr(C)]
@@ -27,7 +27,7 @@ pub struct ZerogModelF64 {
 
 /// 64-bit words of a [`ZerogModelF32`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_MODEL_F32_WORDS: usize = 220;
+pub const ZEROG_MODEL_F32_WORDS: usize = 223;
 
 /// A model and its scratch workspace, in `f32`.
 #[repr(C)]
@@ -37,7 +37,7 @@ pub struct ZerogModelF32 {
 
 /// 64-bit words of a [`ZerogPdPlusF64`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_PD_PLUS_F64_WORDS: usize = 583;
+pub const ZEROG_PD_PLUS_F64_WORDS: usize = 589;
 
 /// A PD+ controller, in `f64`.
 #[repr(C)]
@@ -52,7 +52,7 @@ impl Opaque for ZerogPdPlusF64 {
 
 /// 64-bit words of a [`ZerogPdPlusF32`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_PD_PLUS_F32_WORDS: usize = 294;
+pub const ZEROG_PD_PLUS_F32_WORDS: usize = 297;
 
 /// A PD+ controller, in `f32`.
 #[repr(C)]
@@ -306,7 +306,7 @@ pub unsafe extern "C" fn zerog_pd_plus_f32_set_desired(
 
 /// 64-bit words of a [`ZerogVsF64`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_VS_F64_WORDS: usize = 595;
+pub const ZEROG_VS_F64_WORDS: usize = 601;
 
 /// A variable-structure controller, in `f64`.
 #[repr(C)]
@@ -321,7 +321,7 @@ impl Opaque for ZerogVsF64 {
 
 /// 64-bit words of a [`ZerogVsF32`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_VS_F32_WORDS: usize = 300;
+pub const ZEROG_VS_F32_WORDS: usize = 303;
 
 /// A variable-structure controller, in `f32`.
 #[repr(C)]
@@ -575,7 +575,7 @@ pub unsafe extern "C" fn zerog_vs_f32_set_desired(
 
 /// 64-bit words of a [`ZerogCascadeF64`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_CASCADE_F64_WORDS: usize = 610;
+pub const ZEROG_CASCADE_F64_WORDS: usize = 616;
 
 /// A cascaded PD+ controller, in `f64`.
 #[repr(C)]
@@ -590,7 +590,7 @@ impl Opaque for ZerogCascadeF64 {
 
 /// 64-bit words of a [`ZerogCascadeF32`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_CASCADE_F32_WORDS: usize = 308;
+pub const ZEROG_CASCADE_F32_WORDS: usize = 311;
 
 /// A cascaded PD+ controller, in `f32`.
 #[repr(C)]
@@ -844,7 +844,7 @@ pub unsafe extern "C" fn zerog_cascade_f32_set_desired(
 
 /// 64-bit words of a [`ZerogComputedTorqueF64`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_COMPUTED_TORQUE_F64_WORDS: usize = 583;
+pub const ZEROG_COMPUTED_TORQUE_F64_WORDS: usize = 589;
 
 /// A computed-torque controller, in `f64`.
 #[repr(C)]
@@ -859,7 +859,7 @@ impl Opaque for ZerogComputedTorqueF64 {
 
 /// 64-bit words of a [`ZerogComputedTorqueF32`]: the size of the value it holds (with its tag, or its
 /// constructor's result while it is built), as measured on the build machine.
-pub const ZEROG_COMPUTED_TORQUE_F32_WORDS: usize = 294;
+pub const ZEROG_COMPUTED_TORQUE_F32_WORDS: usize = 297;
 
 /// A computed-torque controller, in `f32`.
 #[repr(C)]

@@ -25,7 +25,7 @@ pub fn record() -> ExperimentRecord {
     let joints: Vec<String> = (1..=6).map(|j| format!("Joint_{j}")).collect();
     let columns = CsvColumns {
         sample_period: Some(0.0002),
-        q: joints.clone(),
+        q: joints.iter().map(|j| j.as_str().into()).collect(),
         ..Default::default()
     };
     let positions = CsvTable::read(data_dir().join("pos_read_data.csv")).unwrap();
