@@ -26,8 +26,9 @@ viscous friction on joint 6), each with the default prior weight and a strong on
 
 What is checked, and why those tolerances (f is the objective relative to ||tau||^2):
 
-- the oracle is trusted only at status Solved, with its gap below CLARABEL_TOL; its dual
-  objective L is a lower bound on the optimum f*;
+- the oracle is trusted only at status Solved, with its gap below CLARABEL_TOL (on the hard
+  cases, below a hundredth of zerog's target; the comparisons then use the gap it reaches);
+  its dual objective L is a lower bound on the optimum f*;
 - zerog stops when its duality gap (its objective minus its own dual bound) is below
   relative_gap (ZEROG_GAP = 1e-6) times the reference objective f_ref, the unconstrained
   optimum of f (floored at 1e-8), so f_zerog - f* <= 1e-6 f_ref: asserted against clarabel's
@@ -199,11 +200,13 @@ def check_feasible(pb, x, what):
 def check_against_oracle(pb, x, x_oracle, oracle):
     """The objective and parameter bounds of the module docstring; returns what was measured."""
     lower = oracle.obj_val_dual
+    # What clarabel certifies: its objective is within its gap of the optimum.
+    oracle_gap = max(CLARABEL_TOL, oracle.obj_val - oracle.obj_val_dual)
     f, f_oracle = objective(pb, x), objective(pb, x_oracle)
-    assert f - lower <= ZEROG_GAP * pb["reference"] + CLARABEL_TOL + ROUNDING_F, (
+    assert f - lower <= ZEROG_GAP * pb["reference"] + oracle_gap + ROUNDING_F, (
         f"zerog's objective {f:.12e} is {f - lower:.3e} above clarabel's lower bound {lower:.12e}"
     )
-    assert f_oracle - f <= CLARABEL_TOL, f"clarabel's optimum {f_oracle:.12e} is worse than {f:.12e}"
+    assert f_oracle - f <= oracle_gap, f"clarabel's optimum {f_oracle:.12e} is worse than {f:.12e}"
     d = normalised(pb, x) - normalised(pb, x_oracle)
     bound = np.sqrt(max(f - lower, 0.0)) + np.sqrt(max(f_oracle - lower, 0.0)) + ROUNDING
     distance = np.sqrt(d @ pb["metric"] @ d)
@@ -495,7 +498,11 @@ def test_zerog_matches_clarabel_on_hard_cases(case, capsys):
     assert estimate.relative_gap <= ZEROG_GAP
     x_oracle, oracle, clarabel_seconds = solve_with_clarabel(pb)
     assert str(oracle.status) in ("Solved", "AlmostSolved")
-    assert oracle.obj_val - oracle.obj_val_dual <= CLARABEL_TOL
+    # On the hard cases clarabel's own gap can stop a little above CLARABEL_TOL (seen:
+    # 1.45e-12 on an objective of 1.3e-3, where a tighter tolerance changes nothing: double
+    # precision on cond 4 654). The oracle is trusted while its gap stays 100 times below
+    # zerog's target, and the comparisons below use the gap it certifies.
+    assert oracle.obj_val - oracle.obj_val_dual <= max(CLARABEL_TOL, 1e-2 * ZEROG_GAP * pb["reference"])
     x = np.asarray(estimate.parameters)
     m = check_against_oracle(pb, x, x_oracle, oracle)
     check_feasible(pb, x, "zerog")

@@ -24,8 +24,9 @@ use std::time::Instant;
 
 use zerog_dynamics::Model;
 use zerog_identify::{
-    CompressedEquations, ConsistentOptions, IdentificationOptions, SolverStatus, identify,
-    physical_consistency, physically_consistent_estimate, process_experiment,
+    CompressedEquations, ConsistentOptions, ExperimentOptions, ExperimentRecord,
+    IdentificationOptions, SolverStatus, identify, identify_experiments, physical_consistency,
+    physically_consistent_estimate,
 };
 
 use support::{panda, tx40};
@@ -74,6 +75,18 @@ const CASES: &[Case] = &[
         run: |name| evaluate(name, tx40_real()),
     },
     Case {
+        name: "tx40_jittered_clock_500hz",
+        run: |name| evaluate(name, tx40_jittered_clock()),
+    },
+    Case {
+        name: "tx40_three_files",
+        run: |name| evaluate(name, tx40_three_files()),
+    },
+    Case {
+        name: "tx40_motor_currents",
+        run: |name| evaluate(name, tx40_currents()),
+    },
+    Case {
         name: "panda_offsets_stribeck",
         run: |name| evaluate(name, panda_case(panda_well_excited(), urdf_prior(), 1e-6)),
     },
@@ -97,10 +110,61 @@ const CASES: &[Case] = &[
 ];
 
 fn tx40_real() -> Built<6> {
-    let model = tx40::model();
-    let layout = tx40::layout();
-    let data = process_experiment(&model, &layout, &tx40::record(), &tx40::processing()).unwrap();
-    let equations = CompressedEquations::new(&data);
+    tx40_case(&[&tx40::tx40_record()], tx40::TX40_PERIOD)
+}
+
+/// A 500 Hz logger's clock on the 5 kHz log (every 10th sample, ±20 % jitter, 3 % of the
+/// samples dropped), resampled when the experiment is built.
+fn tx40_jittered_clock() -> Built<6> {
+    let logged = tx40::jitter_clock(&tx40::tx40_motor_log(), 10, 0.2, 0.03, 5);
+    let options = ExperimentOptions {
+        drives: Some(tx40::tx40_drives()),
+        ..Default::default()
+    };
+    let (record, clock) = tx40::tx40_joint_record(logged, &options);
+    assert!(clock.resampled);
+    tx40_case(&[&record], clock.period)
+}
+
+/// The log as three files of 3 s, each processed on its own.
+fn tx40_three_files() -> Built<6> {
+    let whole = tx40::tx40_record();
+    let third = whole.len() / 3;
+    let files: Vec<ExperimentRecord> = (0..3)
+        .map(|k| tx40::part(&whole, k * third, (k + 1) * third))
+        .collect();
+    let refs: Vec<&ExperimentRecord> = files.iter().collect();
+    tx40_case(&refs, tx40::TX40_PERIOD)
+}
+
+/// Motor currents (made-up torque constants) instead of motor torques, converted by the
+/// drives' torque constants.
+fn tx40_currents() -> Built<6> {
+    const TORQUE_CONSTANTS: [f64; 6] = [0.46, 0.46, 0.33, 0.21, 0.19, 0.12];
+    let currents = tx40::to_currents(&tx40::tx40_motor_log(), &TORQUE_CONSTANTS);
+    let options = ExperimentOptions {
+        drives: Some(
+            tx40::tx40_drives()
+                .with_torque_constants(&TORQUE_CONSTANTS)
+                .unwrap(),
+        ),
+        ..Default::default()
+    };
+    let (record, _) = tx40::tx40_joint_record(currents, &options);
+    tx40_case(&[&record], tx40::TX40_PERIOD)
+}
+
+fn tx40_case(records: &[&ExperimentRecord], period: f64) -> Built<6> {
+    let model = tx40::tx40_model();
+    let layout = tx40::tx40_layout();
+    let options = IdentificationOptions {
+        processing: tx40::tx40_processing(period),
+        check_excitation: false,
+        ..Default::default()
+    };
+    let equations = identify_experiments(&model, &layout, records, &options)
+        .unwrap()
+        .equations;
     let combined = equations.combined(None);
     let base = zerog_identify::BaseParameters::new(
         combined.as_ref().subcols(0, layout.count()),

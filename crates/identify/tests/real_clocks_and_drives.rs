@@ -3,7 +3,9 @@
 //! experiment's options (resampling, drives) each identifies the base parameters the clean
 //! log gives. The builders are in `real_logs` for other suites to use.
 
-mod real_logs;
+mod support;
+
+use support::tx40 as real_logs;
 
 use real_logs::{
     jitter_clock, subsample, subsample_from, to_currents, tx40_drives, tx40_joint_record,

@@ -13,7 +13,9 @@
 //! a linear functional of this crate's parameters, checked to be identifiable from our base
 //! parameters (in the row space of `π* = C p`), and evaluated from our estimate.
 
-mod real_logs;
+mod support;
+
+use support::tx40 as real_logs;
 
 use real_logs::{
     TX40_PERIOD, tx40_dir, tx40_drives, tx40_joint_record, tx40_layout, tx40_model, tx40_motor_log,
