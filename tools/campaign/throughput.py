@@ -1,4 +1,4 @@
-"""The campaign's throughput with 1 and 2 Ray workers (notes/HF-BENCHMARKS.md): one small
+"""The campaign's throughput with 1 and 2 Ray workers (BENCHMARKS.md, "Robustness campaign"): one small
 campaign identifies the arm and tunes the gains, then the same runs are made again from that
 basis (``--resume`` into a copy holding only the basis) with each worker count, so the
 numbers are the run phase alone.

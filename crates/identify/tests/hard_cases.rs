@@ -16,7 +16,7 @@
 //! into non-physical inertias and friction). Over all cases the consistent residual is held
 //! within `MARGIN` = 20 % of OLS's: measured, the real log's constraints cost 0.4 %, the
 //! simulated ones 3 % to 17 %, each below its truth's excess over OLS (21 % to 72 %), which is
-//! the bound that holds by construction (notes/H13A-BENCHMARKS.md).
+//! the bound that holds by construction (BENCHMARKS.md, "Hard cases").
 
 mod support;
 

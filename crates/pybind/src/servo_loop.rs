@@ -141,7 +141,7 @@ fn view<T: numpy::Element>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(usiz
     })?;
     let stride = a.strides()[0];
     let size = std::mem::size_of::<T>();
-    if stride < size as isize || stride as usize % std::mem::align_of::<T>() != 0 {
+    if stride < size as isize || !(stride as usize).is_multiple_of(std::mem::align_of::<T>()) {
         return Err(PyValueError::new_err(format!(
             "data.{name}: expected a forward view of whole elements, got a stride of {stride} bytes"
         )));
