@@ -362,7 +362,7 @@ class Experiment:
     @staticmethod
     def from_record(
         path: _RecordPath, *, accept_gaps: bool = False, drives: Optional[Drives] = None,
-        clock: Literal["resample", "as_logged"] = "resample", resample_period: Optional[float] = None,
+        clock: Optional[Literal["resample", "as_logged"]] = None, resample_period: Optional[float] = None,
         max_gap_periods: float = 5.0,
     ) -> "Experiment": ...
     @staticmethod

@@ -103,6 +103,12 @@ def test_from_record_refuses_damage_unless_gaps_are_accepted(damaged):
     with pytest.warns(UserWarning, match="damaged record"):
         e = zerog.Experiment.from_record(bad, accept_gaps=True)
     assert 80 <= len(e) < 100
+    # Its clock is kept as logged: nothing is interpolated across the lost span, and asking
+    # to resample it anyway names the gap.
+    assert not e.clock.resampled and e.clock.largest_gap > 0.005
+    with pytest.warns(UserWarning, match="damaged record"):
+        with pytest.raises(zerog.IdentifyError, match="a gap of"):
+            zerog.Experiment.from_record(bad, accept_gaps=True, clock="resample")
 
 
 def test_a_record_cut_short_reads_with_a_warning_in_from_record(tmp_path):

@@ -264,15 +264,17 @@ impl PyExperiment {
     /// The measured joint state of a zerog run record (MCAP, or CSV for a `.csv` path). A
     /// damaged record is refused (RecordError naming the damage) unless `accept_gaps`, when a
     /// warning says what was lost; a truncated one is read with a warning. `drives`, `clock`,
-    /// `resample_period`, `max_gap_periods` as for `Experiment(...)`.
+    /// `resample_period`, `max_gap_periods` as for `Experiment(...)`, except that `clock`
+    /// defaults to `"as_logged"` for a damaged record read with `accept_gaps`: resampling
+    /// would interpolate across the lost spans (or refuse them as gaps).
     #[staticmethod]
-    #[pyo3(signature = (path, *, accept_gaps=false, drives=None, clock="resample", resample_period=None, max_gap_periods=5.0))]
+    #[pyo3(signature = (path, *, accept_gaps=false, drives=None, clock=None, resample_period=None, max_gap_periods=5.0))]
     fn from_record(
         py: Python<'_>,
         path: &Bound<'_, PyAny>,
         accept_gaps: bool,
         drives: Option<PyRef<'_, PyDrives>>,
-        clock: &str,
+        clock: Option<&str>,
         resample_period: Option<f64>,
         max_gap_periods: f64,
     ) -> PyResult<Self> {
@@ -286,6 +288,11 @@ impl PyExperiment {
             }
             let record = crate::records::read_run_file(py, &path, true)?;
             crate::records::check_gaps(py, &path, &record, accept_gaps)?;
+            let clock = clock.unwrap_or(if record.is_damaged() {
+                "as_logged"
+            } else {
+                "resample"
+            });
             let record = ExperimentRecord::from_run_record(&record).map_err(identify_error)?;
             prepared(py, record, drives, clock, resample_period, max_gap_periods)
         })
