@@ -214,3 +214,17 @@ def test_an_empty_out_is_one_line(capsys):
     assert main(["--out", ""]) == 2
     err = capsys.readouterr().err
     assert "output folder: expected a path, got an empty one" in err and err.count("\n") == 1
+
+
+def test_running_out_of_memory_is_one_line(tmp_path, capsys, monkeypatch):
+    import zerog.campaign as campaign
+
+    def exhausted(*args, **kwargs):
+        raise MemoryError("regressor: cannot allocate 3744000000 bytes")
+
+    monkeypatch.setattr(campaign, "run_campaign", exhausted)
+    code = main(["--out", str(tmp_path / "c"), "--plants", "1", "--scenarios", "nominal", "--no-progress"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert err.startswith("zerog campaign: out of memory (regressor: cannot allocate 3744000000 bytes)")
+    assert "\n" not in err and "Traceback" not in err

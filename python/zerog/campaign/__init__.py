@@ -118,6 +118,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     except OSError as e:
         print(f"zerog campaign: cannot write to {str(options.out)!r} ({e.strerror or e}); --resume continues", file=sys.stderr)
         return 2
+    except MemoryError as e:
+        print(f"zerog campaign: out of memory ({_one_line(str(e))}); {_kept(Path(options.out))}", file=sys.stderr)
+        return 2
     print(f"done: {result.ran} runs in {time.perf_counter() - start:.0f} s ({len(result.rows)} in the table)")
     for warning in result.warnings:
         print(f"warning: {warning}")
