@@ -171,6 +171,15 @@ pub enum LoadError {
         /// The tip link.
         tip: String,
     },
+    /// The chain's values passed the loader's checks but the model refuses them (e.g. an
+    /// axis that is not a unit vector after normalisation): the joint by name, and why.
+    InvalidModel {
+        /// The name of the joint the model's error is about; `None` for the whole model
+        /// (gravity).
+        joint: Option<String>,
+        /// The model's own error.
+        source: crate::ModelError,
+    },
     /// The chain has a different number of joints than the model type asks for.
     DofMismatch {
         /// Joints the code was compiled for.
@@ -325,6 +334,14 @@ impl core::fmt::Display for LoadError {
                 "{} has a zero-length axis: expected a non-zero vector (line {line})",
                 Named("joint", joint)
             ),
+            LoadError::InvalidModel {
+                joint: Some(joint),
+                source,
+            } => write!(f, "{}: {source}", Named("joint", joint)),
+            LoadError::InvalidModel {
+                joint: None,
+                source,
+            } => write!(f, "{source}"),
             LoadError::NoMovableJoints { base, tip } => {
                 write!(f, "no movable joint between base {base:?} and tip {tip:?}")
             }
@@ -336,7 +353,14 @@ impl core::fmt::Display for LoadError {
     }
 }
 
-impl std::error::Error for LoadError {}
+impl std::error::Error for LoadError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            LoadError::InvalidModel { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
 
 /// Something suspect in a URDF that still gives a usable model.
 #[derive(Clone, Debug, PartialEq)]

@@ -209,6 +209,20 @@ pub enum ModelError {
     },
 }
 
+impl ModelError {
+    /// The index of the joint the error is about; `None` for the gravity vector.
+    pub fn joint(&self) -> Option<usize> {
+        match *self {
+            ModelError::AxisNotUnit { joint }
+            | ModelError::NonFinite { joint, .. }
+            | ModelError::NegativeMass { joint }
+            | ModelError::NegativeDrive { joint }
+            | ModelError::OutOfRange { joint, .. } => Some(joint),
+            ModelError::NonFiniteGravity | ModelError::GravityOutOfRange { .. } => None,
+        }
+    }
+}
+
 impl core::fmt::Display for ModelError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {

@@ -148,11 +148,12 @@ impl RobotDescription {
             });
         }
         let joints: [Joint<f64>; N] = core::array::from_fn(|i| self.joints[i]);
-        let model =
-            Model::new(joints, Vector3::from(self.gravity)).map_err(|e| LoadError::NonFinite {
-                element: e.to_string(),
-                line: None,
-            })?;
+        let model = Model::new(joints, Vector3::from(self.gravity)).map_err(|source| {
+            LoadError::InvalidModel {
+                joint: source.joint().map(|i| self.joint_names[i].clone()),
+                source,
+            }
+        })?;
         Ok(model.cast())
     }
 }

@@ -5,8 +5,8 @@ mod common;
 use common::FIXTURES;
 use zerog_dynamics::nalgebra::SVector;
 use zerog_dynamics::{
-    ChainSelection, JointKind, LoadError, LoadWarning, Model, RobotDescription, Workspace,
-    default_robot_description, gravity_torque,
+    ChainSelection, JointKind, LoadError, LoadWarning, Model, ModelError, RobotDescription,
+    Workspace, default_robot_description, gravity_torque,
 };
 
 fn load(text: &str) -> Result<RobotDescription, LoadError> {
@@ -459,6 +459,34 @@ fn zero_axis_is_rejected_and_non_unit_axis_normalised() {
         joint: "j1".into(),
         length: 2.0
     }));
+}
+
+/// A description edited after loading (its fields are public) is checked again by the model,
+/// whose error names the joint by its URDF name, not as a non-finite value.
+#[test]
+fn a_description_the_model_refuses_names_the_joint_and_keeps_the_model_error() {
+    let mut d = load(&two_link("revolute", "", 1.0, GOOD_INERTIA)).unwrap();
+    d.joints[1].axis.x = 1.0;
+    let e = d.to_model::<f64, 2>().unwrap_err();
+    assert_eq!(
+        e,
+        LoadError::InvalidModel {
+            joint: Some("j2".into()),
+            source: ModelError::AxisNotUnit { joint: 1 }
+        }
+    );
+    assert!(e.to_string().starts_with(r#"joint "j2": "#), "{e}");
+    assert!(std::error::Error::source(&e).is_some());
+
+    let mut d = load(&two_link("revolute", "", 1.0, GOOD_INERTIA)).unwrap();
+    d.gravity = [0.0, 0.0, f64::NAN];
+    assert_eq!(
+        d.to_model::<f64, 2>().unwrap_err(),
+        LoadError::InvalidModel {
+            joint: None,
+            source: ModelError::NonFiniteGravity
+        }
+    );
 }
 
 #[test]
