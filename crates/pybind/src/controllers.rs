@@ -23,35 +23,9 @@ use zerog_dynamics::nalgebra::SVector;
 use crate::arrays::{input, output, shape_str};
 use crate::dispatch::{MAX_DOF, with_dof};
 use crate::errors::{ConfigError, guard};
+use crate::law_classes::control_laws;
 use crate::model::PyModel;
 use crate::references::{AnyReference, PyReference, config_error};
-
-/// A control law's gains, independent of the compiled joint count.
-#[derive(Clone, Debug)]
-enum LawSpec {
-    PdPlus {
-        kp: Vec<f64>,
-        kd: Vec<f64>,
-    },
-    VariableStructure {
-        kp: Vec<f64>,
-        kd: Vec<f64>,
-        upsilon: Vec<f64>,
-        boundary_layer: Vec<f64>,
-    },
-    Cascade {
-        position_kp: Vec<f64>,
-        position_kd: Vec<f64>,
-        velocity_kp: Vec<f64>,
-        velocity_kd: Vec<f64>,
-        derivative_filter_time: f64,
-        velocity_feedforward: VelocityFeedforward,
-    },
-    ComputedTorque {
-        kp: Vec<f64>,
-        kd: Vec<f64>,
-    },
-}
 
 /// Declares [`AnyLaw`], the laws as one type (so one controller type per joint count serves
 /// them all), and its [`ControlLaw`] dispatch, from one list of the laws.
@@ -97,61 +71,6 @@ macro_rules! any_law {
             }
         }
     };
-}
-
-any_law!(
-    PdPlus(PdPlusLaw),
-    VariableStructure(VariableStructureLaw),
-    Cascade(CascadeLaw),
-    ComputedTorque(ComputedTorqueLaw),
-);
-
-impl LawSpec {
-    fn compile<const N: usize>(&self) -> Result<AnyLaw<N>, zerog_controllers::ConfigError> {
-        let v = |x: &[f64]| SVector::<f64, N>::from_column_slice(x);
-        Ok(match self {
-            LawSpec::PdPlus { kp, kd } => AnyLaw::PdPlus(PdPlusLaw::new(PdGains {
-                kp: v(kp),
-                kd: v(kd),
-            })?),
-            LawSpec::VariableStructure {
-                kp,
-                kd,
-                upsilon,
-                boundary_layer,
-            } => AnyLaw::VariableStructure(VariableStructureLaw::new(
-                PdGains {
-                    kp: v(kp),
-                    kd: v(kd),
-                },
-                SwitchingGains {
-                    upsilon: v(upsilon),
-                    boundary_layer: v(boundary_layer),
-                },
-            )?),
-            LawSpec::Cascade {
-                position_kp,
-                position_kd,
-                velocity_kp,
-                velocity_kd,
-                derivative_filter_time,
-                velocity_feedforward,
-            } => AnyLaw::Cascade(CascadeLaw::new(&CascadeGains {
-                position_kp: v(position_kp),
-                position_kd: v(position_kd),
-                velocity_kp: v(velocity_kp),
-                velocity_kd: v(velocity_kd),
-                derivative_filter_time: *derivative_filter_time,
-                velocity_feedforward: *velocity_feedforward,
-            })?),
-            LawSpec::ComputedTorque { kp, kd } => {
-                AnyLaw::ComputedTorque(ComputedTorqueLaw::new(ComputedTorqueGains {
-                    kp: v(kp),
-                    kd: v(kd),
-                })?)
-            }
-        })
-    }
 }
 
 /// A controller of any supported joint count.
@@ -630,189 +549,68 @@ impl PyController {
     }
 }
 
-/// PD+: `τ = τ_model(q_d, q̇_d, q̈_d) + K_P e + K_D ė` (eq. 20–22 with Υ = 0).
-#[pyclass(module = "zerog", name = "PdPlus", extends = PyController)]
-pub struct PyPdPlus;
+control_laws! {
+    /// PD+: `τ = τ_model(q_d, q̇_d, q̈_d) + K_P e + K_D ė` (eq. 20–22 with Υ = 0).
+    PyPdPlus as "PdPlus": PdPlus(PdPlusLaw) {
+        /// `K_P` [N m/rad], finite, `>= 0`.
+        kp: gain,
+        /// `K_D` [N m s/rad], finite, `>= 0`.
+        kd: gain,
+    } => PdPlusLaw::new(PdGains { kp, kd });
 
-#[pymethods]
-impl PyPdPlus {
-    #[new]
-    #[pyo3(signature = (model, reference, kp, kd, *, mode="ground", torque_limit=None, torque_rate_limit=None, fault_torque="zero", servo_period=1e-3))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        model: PyRef<'_, PyModel>,
-        reference: PyRef<'_, PyReference>,
-        kp: &Bound<'_, PyAny>,
-        kd: &Bound<'_, PyAny>,
-        mode: &str,
-        torque_limit: Option<&Bound<'_, PyAny>>,
-        torque_rate_limit: Option<&Bound<'_, PyAny>>,
-        fault_torque: &str,
-        servo_period: f64,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        guard(|| {
-            let dof = model.inner.dof();
-            let law = LawSpec::PdPlus {
-                kp: gains(kp, "kp", dof)?,
-                kd: gains(kd, "kd", dof)?,
-            };
-            Common {
-                model: &model,
-                reference: &reference,
-                mode,
-                torque_limit,
-                torque_rate_limit,
-                fault_torque,
-                servo_period,
-            }
-            .subclass(law, Self)
-        })
-    }
+    /// Variable structure: PD+ plus `Υ sign(ė)` (eq. 22, `sign(0) = 0`), or `Υ sat(ė/φ)` with a
+    /// boundary layer `φ` (per joint, rad/s; 0 is the pure sign).
+    PyVariableStructure as "VariableStructure": VariableStructure(VariableStructureLaw) {
+        /// `K_P` [N m/rad], finite, `>= 0`.
+        kp: gain,
+        /// `K_D` [N m s/rad], finite, `>= 0`.
+        kd: gain,
+        /// The switching gain `Υ` [N m], finite, `>= 0`.
+        upsilon: gain,
+        /// The boundary layer `φ` [rad/s], finite, `>= 0`; None is 0, the pure sign.
+        boundary_layer: gain_or_zero = None,
+    } => VariableStructureLaw::new(PdGains { kp, kd }, SwitchingGains { upsilon, boundary_layer });
+
+    /// Cascaded PD+ (eq. 36): an outer position PD making a velocity reference, an inner
+    /// velocity PD with a filtered derivative, plus the model feedforward.
+    PyCascadedPdPlus as "CascadedPdPlus": Cascade(CascadeLaw) {
+        /// Outer `K_p` [1/s], finite, `>= 0`.
+        position_kp: gain,
+        /// Outer `K_d` (on ė), finite, `>= 0`.
+        position_kd: gain,
+        /// Inner `K_P*` [N m s/rad], finite, `>= 0`.
+        velocity_kp: gain,
+        /// Inner `K_D*` [N m s²/rad], finite, `>= 0`.
+        velocity_kd: gain,
+        /// Time constant of the inner derivative's filter [s], finite, `>= 0`.
+        derivative_filter_time: float = 0.0,
+        /// `"desired"`: `q̇_d` added to the velocity reference; `"off"`: eq. 36 as printed.
+        velocity_feedforward: (choice VelocityFeedforward {
+            "desired" => Desired,
+            "off" => Off,
+        }) = "desired",
+    } => CascadeLaw::new(&CascadeGains {
+        position_kp,
+        position_kd,
+        velocity_kp,
+        velocity_kd,
+        derivative_filter_time,
+        velocity_feedforward,
+    });
+
+    /// Computed torque: `M̂(q)(q̈_d + K_D ė + K_P e) + Ĉ q̇ + Ĝ + friction` (gains in 1/s², 1/s).
+    PyComputedTorque as "ComputedTorque": ComputedTorque(ComputedTorqueLaw) {
+        /// `K_P` [1/s²], finite, `>= 0`.
+        kp: gain,
+        /// `K_D` [1/s], finite, `>= 0`.
+        kd: gain,
+    } => ComputedTorqueLaw::new(ComputedTorqueGains { kp, kd });
 }
 
-/// Variable structure: PD+ plus `Υ sign(ė)` (eq. 22, `sign(0) = 0`), or `Υ sat(ė/φ)` with a
-/// boundary layer `φ` (per joint, rad/s; 0 is the pure sign).
-#[pyclass(module = "zerog", name = "VariableStructure", extends = PyController)]
-pub struct PyVariableStructure;
-
-#[pymethods]
-impl PyVariableStructure {
-    #[new]
-    #[pyo3(signature = (model, reference, kp, kd, upsilon, boundary_layer=None, *, mode="ground", torque_limit=None, torque_rate_limit=None, fault_torque="zero", servo_period=1e-3))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        model: PyRef<'_, PyModel>,
-        reference: PyRef<'_, PyReference>,
-        kp: &Bound<'_, PyAny>,
-        kd: &Bound<'_, PyAny>,
-        upsilon: &Bound<'_, PyAny>,
-        boundary_layer: Option<&Bound<'_, PyAny>>,
-        mode: &str,
-        torque_limit: Option<&Bound<'_, PyAny>>,
-        torque_rate_limit: Option<&Bound<'_, PyAny>>,
-        fault_torque: &str,
-        servo_period: f64,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        guard(|| {
-            let dof = model.inner.dof();
-            let law = LawSpec::VariableStructure {
-                kp: gains(kp, "kp", dof)?,
-                kd: gains(kd, "kd", dof)?,
-                upsilon: gains(upsilon, "upsilon", dof)?,
-                boundary_layer: match boundary_layer {
-                    Some(b) => gains(b, "boundary_layer", dof)?,
-                    None => vec![0.0; dof],
-                },
-            };
-            Common {
-                model: &model,
-                reference: &reference,
-                mode,
-                torque_limit,
-                torque_rate_limit,
-                fault_torque,
-                servo_period,
-            }
-            .subclass(law, Self)
-        })
-    }
-}
-
-/// Cascaded PD+ (eq. 36): an outer position PD making a velocity reference (plus `q̇_d` when
-/// `velocity_feedforward="desired"`, the default; `"off"` is eq. 36 as printed), an inner
-/// velocity PD with a filtered derivative, plus the model feedforward.
-#[pyclass(module = "zerog", name = "CascadedPdPlus", extends = PyController)]
-pub struct PyCascadedPdPlus;
-
-#[pymethods]
-impl PyCascadedPdPlus {
-    #[new]
-    #[pyo3(signature = (model, reference, position_kp, position_kd, velocity_kp, velocity_kd, derivative_filter_time=0.0, velocity_feedforward="desired", *, mode="ground", torque_limit=None, torque_rate_limit=None, fault_torque="zero", servo_period=1e-3))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        model: PyRef<'_, PyModel>,
-        reference: PyRef<'_, PyReference>,
-        position_kp: &Bound<'_, PyAny>,
-        position_kd: &Bound<'_, PyAny>,
-        velocity_kp: &Bound<'_, PyAny>,
-        velocity_kd: &Bound<'_, PyAny>,
-        derivative_filter_time: f64,
-        velocity_feedforward: &str,
-        mode: &str,
-        torque_limit: Option<&Bound<'_, PyAny>>,
-        torque_rate_limit: Option<&Bound<'_, PyAny>>,
-        fault_torque: &str,
-        servo_period: f64,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        guard(|| {
-            let dof = model.inner.dof();
-            let velocity_feedforward = match velocity_feedforward {
-                "desired" => VelocityFeedforward::Desired,
-                "off" => VelocityFeedforward::Off,
-                other => {
-                    return Err(PyValueError::new_err(format!(
-                        "velocity_feedforward: expected 'desired' or 'off', got {other:?}"
-                    )));
-                }
-            };
-            let law = LawSpec::Cascade {
-                position_kp: gains(position_kp, "position_kp", dof)?,
-                position_kd: gains(position_kd, "position_kd", dof)?,
-                velocity_kp: gains(velocity_kp, "velocity_kp", dof)?,
-                velocity_kd: gains(velocity_kd, "velocity_kd", dof)?,
-                derivative_filter_time,
-                velocity_feedforward,
-            };
-            Common {
-                model: &model,
-                reference: &reference,
-                mode,
-                torque_limit,
-                torque_rate_limit,
-                fault_torque,
-                servo_period,
-            }
-            .subclass(law, Self)
-        })
-    }
-}
-
-/// Computed torque: `M̂(q)(q̈_d + K_D ė + K_P e) + Ĉ q̇ + Ĝ + friction` (gains in 1/s², 1/s).
-#[pyclass(module = "zerog", name = "ComputedTorque", extends = PyController)]
-pub struct PyComputedTorque;
-
-#[pymethods]
-impl PyComputedTorque {
-    #[new]
-    #[pyo3(signature = (model, reference, kp, kd, *, mode="ground", torque_limit=None, torque_rate_limit=None, fault_torque="zero", servo_period=1e-3))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        model: PyRef<'_, PyModel>,
-        reference: PyRef<'_, PyReference>,
-        kp: &Bound<'_, PyAny>,
-        kd: &Bound<'_, PyAny>,
-        mode: &str,
-        torque_limit: Option<&Bound<'_, PyAny>>,
-        torque_rate_limit: Option<&Bound<'_, PyAny>>,
-        fault_torque: &str,
-        servo_period: f64,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        guard(|| {
-            let dof = model.inner.dof();
-            let law = LawSpec::ComputedTorque {
-                kp: gains(kp, "kp", dof)?,
-                kd: gains(kd, "kd", dof)?,
-            };
-            Common {
-                model: &model,
-                reference: &reference,
-                mode,
-                torque_limit,
-                torque_rate_limit,
-                fault_torque,
-                servo_period,
-            }
-            .subclass(law, Self)
-        })
-    }
+/// The laws' part of the stubs (`python/zerog/_native.pyi`) as the law descriptions give it,
+/// for the test that keeps the committed stubs in step with them.
+#[pyfunction]
+#[pyo3(name = "_law_stubs")]
+pub(crate) fn law_stubs_text() -> String {
+    law_stubs()
 }

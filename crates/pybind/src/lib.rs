@@ -13,6 +13,7 @@ mod dispatch;
 mod errors;
 mod experiment_inputs;
 mod identify;
+mod law_classes;
 mod model;
 mod records;
 mod references;
@@ -44,10 +45,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_HARMONICS", references::MAX_HARMONICS)?;
     m.add_class::<controllers::PyStatus>()?;
     m.add_class::<controllers::PyController>()?;
-    m.add_class::<controllers::PyPdPlus>()?;
-    m.add_class::<controllers::PyVariableStructure>()?;
-    m.add_class::<controllers::PyCascadedPdPlus>()?;
-    m.add_class::<controllers::PyComputedTorque>()?;
+    controllers::add_law_classes(m)?;
+    // Set, not added: `add_function` would list this test aid in `__all__`.
+    m.setattr(
+        "_law_stubs",
+        wrap_pyfunction!(controllers::law_stubs_text, m)?,
+    )?;
     #[cfg(unix)]
     m.add_class::<servo_loop::PyServoLoop>()?;
     m.add_class::<identify::PyExperiment>()?;
