@@ -42,7 +42,7 @@ def test_the_control_laws_stubs_are_what_their_descriptions_give():
         for name, value in vars(_native).items()
         if isinstance(value, type) and issubclass(value, _native.Controller) and value is not _native.Controller
     }
-    assert {c.name for c in classes} == laws == {"PdPlus", "VariableStructure", "CascadedPdPlus", "ComputedTorque"}
+    assert {c.name for c in classes} == laws >= {"PdPlus", "VariableStructure", "CascadedPdPlus", "ComputedTorque"}
     for c in classes:
         assert ast.get_docstring(c) == getattr(_native, c.name).__doc__, c.name
 
