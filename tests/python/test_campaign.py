@@ -13,7 +13,7 @@ import pytest
 from zerog.campaign import CampaignOptions, main, run_campaign
 from zerog.campaign.campaign import RESULTS
 from zerog.campaign.folder import MARKER, STATE
-from zerog.campaign.runs import RunSpec, run_one
+from zerog.campaign.runs import TUNING, RunSpec, plant_groups, plant_key, run_one, run_plant
 from zerog.campaign.scenarios import FAMILIES
 
 SMALL = dict(
@@ -118,6 +118,57 @@ def test_a_failing_run_is_a_row_with_its_error(inline):
     assert outcome.row["scenario"] == "nominal" and outcome.row["plant_seed"]
 
 
+def without_timing(row):
+    return {k: v for k, v in row.items() if k not in TIMING}
+
+
+def test_runs_on_one_compiled_plant_give_the_rows_of_runs_each_on_their_own_plant(inline):
+    _, result = inline
+    # On an "all" plant (payload, delay, noise, friction): a run refused by its controller,
+    # then runs that each start from the plant the run before left.
+    bad = {"kp": [1.0] * 6, "kd": [float("nan")] * 6}
+    specs = [RunSpec("all", 1, "pd_plus", "space", gains=bad)] + [RunSpec("all", 1, c, "space") for c in SMALL["controllers"]]
+    specs.append(RunSpec("all", 1, "pd_plus", "space"))
+    together = run_plant(result.basis, specs)
+    assert [r.row["status"] for r in together] == ["failed", "ok", "ok", "ok"]
+    for spec, shared in zip(specs, together):
+        assert without_timing(shared.row) == without_timing(run_one(result.basis, spec).row)
+    with pytest.raises(ValueError, match="every run must be on plant"):
+        run_plant(result.basis, [RunSpec("all", 1, "pd_plus", "space"), RunSpec("all", 1, "pd_plus", "ground")])
+
+
+def test_a_plant_that_cannot_be_built_fails_each_of_its_runs(inline, monkeypatch):
+    import zerog.campaign.runs as runs
+
+    _, result = inline
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("mj_compile: mass too small")
+
+    monkeypatch.setattr(runs, "Plant", broken)
+    specs = [RunSpec("nominal", 0, c, "ground") for c in SMALL["controllers"]]
+    rows = [r.row for r in run_plant(result.basis, specs)]
+    assert [(r["controller"], r["status"], r["error"]) for r in rows] == [
+        (c, "failed", "RuntimeError: mj_compile: mass too small") for c in SMALL["controllers"]
+    ]
+    assert all(r["plant_seed"] == rows[0]["plant_seed"] and r["wall_seconds"] >= 0 for r in rows)
+
+
+def test_runs_are_grouped_by_plant_and_mode_in_their_order():
+    specs = [RunSpec(s, i, c, m) for s in ("nominal", "all") for i in range(2) for c in ("a", "b", "c") for m in ("ground", "space")]
+    groups = plant_groups(specs, 2)
+    assert sorted(s.key for g in groups for s in g) == sorted(s.key for s in specs)
+    assert all(len(g) <= 2 and len({plant_key(s) for s in g}) == 1 for g in groups)
+    # Each plant and mode: its three controllers in two groups, in the order given.
+    assert [[s.controller for s in g] for g in groups[:2]] == [["a", "b"], ["c"]]
+    assert [plant_key(g[0]) for g in groups[::2]] == [(s, i, m) for s in ("nominal", "all") for i in range(2) for m in ("ground", "space")]
+    # The tuning's trials all run on the nominal plant, whatever their index.
+    trials = [RunSpec(TUNING, k, "a", "ground") for k in range(5)]
+    assert [[s.index for s in g] for g in plant_groups(trials, 2)] == [[0, 1], [2, 3], [4]]
+    with pytest.raises(ValueError, match="at least one run per group"):
+        plant_groups(specs, 0)
+
+
 def test_the_report_has_every_part(inline):
     out, result = inline
     text = (out / "report.md").read_text()
@@ -136,8 +187,9 @@ def test_the_report_has_every_part(inline):
         assert summary["tuning"]["chosen"][c] in SMALL["bandwidths"]
     for name in ("box_ground.png", "box_space.png", "cdf_ground.png", "cdf_space.png", "win_rates_space.png", "errors_plant0_ground.png"):
         assert (out / "figures" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # The runs the report plots are recorded: plant 0 of each scenario, ground mode.
     assert sorted(p.name for p in (out / "records").iterdir()) == sorted(
-        f"{s}_{c}_{m}.mcap" for s in SMALL["scenarios"] for c in SMALL["controllers"] for m in ("ground", "space")
+        f"{s}_{c}_ground.mcap" for s in SMALL["scenarios"] for c in SMALL["controllers"]
     )
 
 

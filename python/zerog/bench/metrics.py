@@ -56,17 +56,23 @@ def tracking_metrics(record: Record) -> TrackingMetrics:
     """The metrics of ``record`` (a run with reference and command channels)."""
     if record.reference is None or record.command is None or record.status is None:
         raise ValueError("tracking_metrics: the record has no reference, command or status channel")
-    e = record.reference.q - record.joint_state.q
-    tau = record.command.tau
-    speed = np.abs(record.reference.qd)
-    moving = speed >= MOVING * speed.max(axis=0)
+    # Each channel as one contiguous row per joint: numpy reduces a (samples, joints) array
+    # along its samples axis a few joints at a time, several times slower than along rows.
+    e = np.ascontiguousarray((record.reference.q - record.joint_state.q).T)
+    magnitude = np.abs(e)
+    peak = magnitude.argmax(axis=1)
+    tau = np.ascontiguousarray(record.command.tau.T)
+    speed = np.abs(np.ascontiguousarray(record.reference.qd.T))
+    moving = speed >= MOVING * speed.max(axis=1, keepdims=True)
+    fault = record.status.fault
     return TrackingMetrics(
-        max_error=np.abs(e).max(axis=0),
-        max_error_time=record.reference.t[np.abs(e).argmax(axis=0)],
-        moving_max_error=np.where(moving, np.abs(e), 0.0).max(axis=0),
-        rms_error=np.sqrt(np.mean(e * e, axis=0)),
-        rms_torque=np.sqrt(np.mean(tau * tau, axis=0)),
-        max_torque=np.abs(tau).max(axis=0),
-        saturated=record.command.saturated.sum(axis=0).astype(int),
-        faulted=sum(f is not None for f in record.status.fault),
+        max_error=magnitude.max(axis=1),
+        max_error_time=record.reference.t[peak],
+        moving_max_error=magnitude.max(axis=1, where=moving, initial=0.0),
+        rms_error=np.sqrt(np.mean(e * e, axis=1)),
+        rms_torque=np.sqrt(np.mean(tau * tau, axis=1)),
+        max_torque=np.abs(tau).max(axis=1),
+        saturated=np.count_nonzero(record.command.saturated, axis=0),
+        # Counted in C on a list (a run has one entry per sample, almost all None).
+        faulted=len(fault) - fault.count(None) if isinstance(fault, list) else sum(f is not None for f in fault),
     )

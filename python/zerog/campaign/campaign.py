@@ -23,8 +23,11 @@ from .tuning import Tuning
 
 RESULTS = "results.csv"
 RECORDS = "records"
-#: The plant of each scenario whose runs are recorded (MCAP) for the report's figures.
+#: The plant of each scenario whose runs are recorded (MCAP) for the report's figures, and
+#: the mode the figures show (a record costs the driver more CPU than its run costs a
+#: worker, so only the runs the report plots are kept).
 RECORDED_PLANT = 0
+RECORDED_MODE = "ground"
 #: Options that decide the campaign's basis: a resumed campaign keeps its own.
 _BASIS_OPTIONS = ("duration", "seed", "controllers", "urdf", "base", "tip", "gains", "rated_payload",
                   "excitation_iterations", "excitation_fundamental", "bandwidths")
@@ -49,7 +52,7 @@ class CampaignResult:
 
 def _specs(o: CampaignOptions) -> List[RunSpec]:
     return [
-        RunSpec(s, i, c, m, record=i == RECORDED_PLANT)
+        RunSpec(s, i, c, m, record=i == RECORDED_PLANT and m == RECORDED_MODE)
         for s in o.scenarios
         for i in range(o.plants)
         for c in o.controllers
@@ -59,7 +62,9 @@ def _specs(o: CampaignOptions) -> List[RunSpec]:
 
 def _runner(get_pool: Callable[[], Any]) -> Callable[[Basis, List[RunSpec]], Dict[Tuple[Any, ...], Any]]:
     def run(basis: Basis, specs: List[RunSpec]) -> Dict[Tuple[Any, ...], Any]:
-        return {spec.key: result.row for spec, result in get_pool().map(basis, specs)} if specs else {}
+        if not specs:
+            return {}
+        return {spec.key: result.row for group in get_pool().map(basis, specs) for spec, result in group}
 
     return run
 
@@ -135,12 +140,13 @@ def run_campaign(
         bar = _bar(len(todo), o.progress_bar)
         runs_started = time.perf_counter()
         try:
-            for spec, result in (get_pool().map(basis, todo) if todo else ()):
-                table.append(result.row)
-                _keep_record(folder, spec, result)
-                ran += 1
-                simulated += float(result.row.get("simulated_seconds") or 0.0)
-                bar.update(1)
+            for group in (get_pool().map(basis, todo) if todo else ()):
+                table.append_rows([result.row for _, result in group])
+                for spec, result in group:
+                    _keep_record(folder, spec, result)
+                    simulated += float(result.row.get("simulated_seconds") or 0.0)
+                ran += len(group)
+                bar.update(len(group))
         finally:
             bar.close()
         run_seconds = time.perf_counter() - runs_started

@@ -251,7 +251,7 @@ def markdown(result: Any, options: Any, analysis: Dict[str, Any], figures: List[
     lines += [
         f"The rated payload is {_g(result.basis.nominal.rated_payload)} kg. Each plant is run by every controller in both "
         "modes (paired): the same parameters and the same noise. Every row, with the drawn parameters, is in "
-        "`results.csv`; the runs of plant 0 of each scenario are in `records/`.",
+        "`results.csv`; the ground runs of plant 0 of each scenario (the figures' traces) are in `records/`.",
         "",
     ]
     lines += ["## Gains: the rule and what it gives", ""]

@@ -120,12 +120,19 @@ class ResultsTable:
 
     def append(self, row: Dict[str, Any]) -> None:
         """Writes ``row`` (and the header first, on a new table) and syncs it to disk."""
+        self.append_rows([row])
+
+    def append_rows(self, rows: Sequence[Dict[str, Any]]) -> None:
+        """Writes ``rows`` (and the header first, on a new table) in one write and syncs them
+        to disk once."""
+        if not rows:
+            return
         new = not self.path.exists() or self.path.stat().st_size == 0
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         if new:
             writer.writerow(self.columns)
-        writer.writerow([_text(row.get(c)) for c in self.columns])
+        writer.writerows([_text(row.get(c)) for c in self.columns] for row in rows)
         # Appended without following a link: the table is written only inside the folder.
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT | _NO_FOLLOW, 0o666)
         with open(fd, "a", encoding="utf-8") as f:
