@@ -177,6 +177,11 @@ def test_the_report_has_every_part(inline):
     assert text.split("## Verdict\n\n", 1)[1].startswith("Take ")
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 16 and set(summary["scenarios"]) == {"nominal", "all"}
+    # Where this invocation's time went before its runs, and when their first results came.
+    phases = summary["throughput"]["phases"]
+    assert set(phases) == {"identification", "tuning", "workers_start", "first_result"}
+    assert all(0 <= v < summary["seconds"] for v in phases.values())
+    assert "Phases of this invocation: identification " in text
     for scenario in summary["scenarios"].values():
         pair = scenario["modes"]["space"]["pairs"]["pd_plus|variable_structure"]
         assert pair["plants"] == 2 and 0 <= pair["win_rate"] <= 1

@@ -44,7 +44,9 @@ class CampaignResult:
     executor: str
     warnings: List[str] = field(default_factory=list)
     #: The run phase of this invocation: runs, seconds, runs per minute, simulated seconds
-    #: per wall-clock second, workers.
+    #: per wall-clock second, workers; ``phases``: the seconds of each phase before it (the
+    #: identification, the tuning with its trial runs, starting the workers) and until its
+    #: first results came back (the workers' start-up: imports, the first plant).
     throughput: Dict[str, Any] = field(default_factory=dict)
     summary: Dict[str, Any] = field(default_factory=dict)
     report_path: Optional[Path] = None
@@ -97,12 +99,15 @@ def run_campaign(
             ) from None
     own_pool = pool is None
     given = pool
+    phases: Dict[str, float] = {}
 
     def get_pool() -> Any:
         # Started when the first run is due: a resumed campaign with nothing missing starts no Ray.
         nonlocal pool
         if pool is None:
+            begun = time.perf_counter()
             pool = OnRay(o.workers, o.address) if o.use_ray else Inline()
+            phases["workers_start"] = time.perf_counter() - begun
             progress(f"campaign: {folder}, runs on {pool.description}")
         return pool
 
@@ -111,12 +116,17 @@ def run_campaign(
     try:
         if state is None:
             try:
+                begun = time.perf_counter()
                 prepared, bench = identify_arm(o, folder, progress)
+                phases["identification"] = time.perf_counter() - begun
             except BaseException:
                 if not o.resume and not (folder / RESULTS).exists():
                     _remove_new(folder)
                 raise
+            begun = time.perf_counter()
             basis, tuning, identification = make_basis(o, prepared, bench, _runner(get_pool), progress)
+            # The tuning without starting the workers (its own phase).
+            phases["tuning"] = time.perf_counter() - begun - phases.get("workers_start", 0.0)
             state = {
                 "options": _options_state(o),
                 "basis": basis_to_state(basis),
@@ -146,6 +156,8 @@ def run_campaign(
                     _keep_record(folder, spec, result)
                     simulated += float(result.row.get("simulated_seconds") or 0.0)
                 ran += len(group)
+                if "first_result" not in phases:
+                    phases["first_result"] = time.perf_counter() - runs_started
                 bar.update(len(group))
         finally:
             bar.close()
@@ -156,6 +168,7 @@ def run_campaign(
             "runs_per_minute": 60 * ran / run_seconds if run_seconds > 0 and ran else None,
             "simulated_seconds_per_wall_second": simulated / run_seconds if run_seconds > 0 and ran else None,
             "workers": workers,
+            "phases": phases,
         }
         if ran:
             progress(

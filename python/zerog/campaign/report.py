@@ -305,6 +305,11 @@ def markdown(result: Any, options: Any, analysis: Dict[str, Any], figures: List[
             f"{t['simulated_seconds_per_wall_second']:.1f} simulated seconds per wall-clock second.",
             "",
         ]
+    names = {"identification": "identification", "tuning": "tuning (its trial runs included)",
+             "workers_start": "starting the workers", "first_result": "the first results after the runs began"}
+    phases = [f"{names[k]} {v:.1f} s" for k, v in t.get("phases", {}).items() if k in names]
+    if phases:
+        lines[-1:-1] = ["Phases of this invocation: " + ", ".join(phases) + ".", ""]
     return "\n".join(lines)
 
 
