@@ -8,6 +8,7 @@ import csv
 import json
 import shutil
 
+import numpy as np
 import pytest
 
 from zerog.campaign import CampaignOptions, main, run_campaign
@@ -192,6 +193,14 @@ def test_the_report_has_every_part(inline):
         assert summary["tuning"]["chosen"][c] in SMALL["bandwidths"]
     for name in ("box_ground.png", "box_space.png", "cdf_ground.png", "cdf_space.png", "win_rates_space.png", "errors_plant0_ground.png"):
         assert (out / "figures" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # The figure's traces of this invocation's runs, kept in memory, are those of the records.
+    from zerog.campaign.report import error_trace
+    from zerog.records import read_record
+
+    assert sorted(result.traces) == sorted((s, c) for s in SMALL["scenarios"] for c in SMALL["controllers"])
+    for (s, c), (t, e, j) in result.traces.items():
+        t_file, e_file, j_file = error_trace(read_record(out / "records" / f"{s}_{c}_ground.mcap"))
+        assert j == j_file and len(t) >= 1000 and np.array_equal(t, t_file) and np.array_equal(e, e_file)
     # The runs the report plots are recorded: plant 0 of each scenario, ground mode.
     assert sorted(p.name for p in (out / "records").iterdir()) == sorted(
         f"{s}_{c}_ground.mcap" for s in SMALL["scenarios"] for c in SMALL["controllers"]

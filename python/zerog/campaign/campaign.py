@@ -50,6 +50,9 @@ class CampaignResult:
     throughput: Dict[str, Any] = field(default_factory=dict)
     summary: Dict[str, Any] = field(default_factory=dict)
     report_path: Optional[Path] = None
+    #: The figure's error trace of each run recorded in this invocation, by (scenario,
+    #: controller): the report need not read those records back.
+    traces: Dict[Tuple[str, str], Any] = field(default_factory=dict)
 
 
 def _specs(o: CampaignOptions) -> List[RunSpec]:
@@ -147,13 +150,14 @@ def run_campaign(
         ran = 0
         simulated = 0.0
         workers = get_pool().workers if todo else 0
+        traces: Dict[Tuple[str, str], Any] = {}
         bar = _bar(len(todo), o.progress_bar)
         runs_started = time.perf_counter()
         try:
             for group in (get_pool().map(basis, todo) if todo else ()):
                 table.append_rows([result.row for _, result in group])
                 for spec, result in group:
-                    _keep_record(folder, spec, result)
+                    _keep_record(folder, spec, result, traces)
                     simulated += float(result.row.get("simulated_seconds") or 0.0)
                 ran += len(group)
                 if "first_result" not in phases:
@@ -183,7 +187,7 @@ def run_campaign(
     result = CampaignResult(
         folder=folder, basis=basis, rows=rows, state=state, ran=ran, seconds=time.perf_counter() - started,
         executor=pool.description if pool is not None else "nothing (no run was missing)", warnings=warnings,
-        throughput=throughput,
+        throughput=throughput, traces=traces,
     )
     write_report(result, o)
     return result
@@ -210,9 +214,13 @@ def _read(table: ResultsTable, basis: Basis, o: CampaignOptions, warnings: List[
         raise CampaignError(f"{e}: the campaign cannot continue from it; move it aside to run every run again") from None
 
 
-def _keep_record(folder: Path, spec: RunSpec, result: RunResult) -> None:
+def _keep_record(folder: Path, spec: RunSpec, result: RunResult, traces: Dict[Tuple[str, str], Any]) -> None:
+    from .report import error_trace
+
     if result.record is not None:
         write_record(folder / RECORDS / f"{spec.scenario}_{spec.controller}_{spec.mode}.mcap", result.record)
+        if spec.mode == RECORDED_MODE:
+            traces[(spec.scenario, spec.controller)] = error_trace(result.record)
 
 
 class _NoBar:

@@ -388,16 +388,15 @@ def figures(result: Any, options: Any, analysis: Dict[str, Any], folder: Path) -
     drawn = False
     for ax, s in zip(axes.ravel(), scenarios):
         for c in controllers:
+            # This invocation's runs left their traces in memory; earlier ones are read back.
+            trace = getattr(result, "traces", {}).get((s, c))
             path = result.folder / "records" / f"{s}_{c}_ground.mcap"
-            if not path.exists():
+            if trace is None and path.exists():
+                trace = error_trace(read_record(path))
+            if trace is None:
                 continue
-            rec = read_record(path)
-            if rec.reference is None:
-                continue
-            e = np.abs(rec.reference.q - rec.joint_state.q)
-            j = int(np.argmax(e.max(axis=0)))
-            every = max(1, len(e) // 2000)
-            ax.plot(rec.joint_state.t[::every], e[::every, j], lw=0.8, label=f"{TITLES[c]} (j{j + 1})")
+            t, e, j = trace
+            ax.plot(t, e, lw=0.8, label=f"{TITLES[c]} (j{j + 1})")
             drawn = True
         ax.set_title(f"{s}, plant 0", fontsize=9)
         ax.set_xlabel("t [s]", fontsize=7)
@@ -411,6 +410,22 @@ def figures(result: Any, options: Any, analysis: Dict[str, Any], folder: Path) -
     else:
         plt.close(fig)
     return names
+
+
+#: Points of an error trace in the figure (the record's samples, evenly thinned).
+TRACE_POINTS = 2000
+
+
+def error_trace(record: Any) -> Optional[Tuple[np.ndarray, np.ndarray, int]]:
+    """The figure's trace of ``record``: times, ``|e|`` of its worst joint (thinned to about
+    :data:`TRACE_POINTS` samples) and that joint's index; None for a record without a
+    reference."""
+    if record.reference is None:
+        return None
+    e = np.abs(record.reference.q - record.joint_state.q)
+    j = int(np.argmax(e.max(axis=0)))
+    every = max(1, len(e) // TRACE_POINTS)
+    return record.joint_state.t[::every], e[::every, j], j
 
 
 def write_report(result: Any, options: Any) -> Path:
