@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 from typing import Any, List
 
-from zerog.bench import native_loop
+from zerog import _native
 from zerog.campaign.basis import basis_from_state
 from zerog.campaign.executor import RUNS_PER_TASK
 from zerog.campaign.folder import read_state
@@ -27,7 +27,7 @@ from zerog.campaign.runs import MODES, RunSpec, plant_groups, run_plant
 class _TimedLoop:
     """``zerog._native.ServoLoop`` with the CPU time of its ``run`` calls added up."""
 
-    native: Any = None
+    native: Any = None  # the real class, set in main
     seconds = 0.0
 
     def __init__(self, *args: Any) -> None:
@@ -65,8 +65,8 @@ def main() -> None:
     groups: List[List[RunSpec]] = plant_groups(specs, RUNS_PER_TASK)
     for g in groups[:1]:
         run_plant(basis, g)  # imports and first calls out of the figure
-    _TimedLoop.native = native_loop._native.ServoLoop
-    native_loop._native.ServoLoop = _TimedLoop
+    _TimedLoop.native = _native.ServoLoop
+    setattr(_native, "ServoLoop", _TimedLoop)
     best = None
     try:
         for _ in range(a.repeat):
@@ -79,7 +79,7 @@ def main() -> None:
             if best is None or figure[0] - figure[1] < best[0] - best[1]:
                 best = figure
     finally:
-        native_loop._native.ServoLoop = _TimedLoop.native
+        setattr(_native, "ServoLoop", _TimedLoop.native)
     assert best is not None
     print(f"{len(specs)} runs of {basis.duration:g} s, best of {a.repeat}, load average {os.getloadavg()[0]:.1f}:")
     print("| CPU per run | in ServoLoop.run | outside it |")

@@ -20,11 +20,12 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import List
 
 from zerog.campaign.folder import MARKER, STATE
 
 
-def campaign(args: list) -> None:
+def campaign(args: List[str]) -> None:
     subprocess.run([sys.executable, "-m", "zerog.campaign", "--no-figures", "--no-progress", *args], check=True)
 
 
