@@ -23,8 +23,11 @@ from .tuning import Tuning
 
 RESULTS = "results.csv"
 RECORDS = "records"
-#: The plant of each scenario whose runs are recorded (MCAP) for the report's figures.
+#: The plant of each scenario whose runs are recorded (MCAP) for the report's figures, and
+#: the mode the figures show (a record costs the driver more CPU than its run costs a
+#: worker, so only the runs the report plots are kept).
 RECORDED_PLANT = 0
+RECORDED_MODE = "ground"
 #: Options that decide the campaign's basis: a resumed campaign keeps its own.
 _BASIS_OPTIONS = ("duration", "seed", "controllers", "urdf", "base", "tip", "gains", "rated_payload",
                   "excitation_iterations", "excitation_fundamental", "bandwidths")
@@ -41,15 +44,20 @@ class CampaignResult:
     executor: str
     warnings: List[str] = field(default_factory=list)
     #: The run phase of this invocation: runs, seconds, runs per minute, simulated seconds
-    #: per wall-clock second, workers.
+    #: per wall-clock second, workers; ``phases``: the seconds of each phase before it (the
+    #: identification, the tuning with its trial runs, starting the workers) and until its
+    #: first results came back (the workers' start-up: imports, the first plant).
     throughput: Dict[str, Any] = field(default_factory=dict)
     summary: Dict[str, Any] = field(default_factory=dict)
     report_path: Optional[Path] = None
+    #: The figure's error trace of each run recorded in this invocation, by (scenario,
+    #: controller): the report need not read those records back.
+    traces: Dict[Tuple[str, str], Any] = field(default_factory=dict)
 
 
 def _specs(o: CampaignOptions) -> List[RunSpec]:
     return [
-        RunSpec(s, i, c, m, record=i == RECORDED_PLANT)
+        RunSpec(s, i, c, m, record=i == RECORDED_PLANT and m == RECORDED_MODE)
         for s in o.scenarios
         for i in range(o.plants)
         for c in o.controllers
@@ -59,7 +67,9 @@ def _specs(o: CampaignOptions) -> List[RunSpec]:
 
 def _runner(get_pool: Callable[[], Any]) -> Callable[[Basis, List[RunSpec]], Dict[Tuple[Any, ...], Any]]:
     def run(basis: Basis, specs: List[RunSpec]) -> Dict[Tuple[Any, ...], Any]:
-        return {spec.key: result.row for spec, result in get_pool().map(basis, specs)} if specs else {}
+        if not specs:
+            return {}
+        return {spec.key: result.row for group in get_pool().map(basis, specs) for spec, result in group}
 
     return run
 
@@ -92,12 +102,15 @@ def run_campaign(
             ) from None
     own_pool = pool is None
     given = pool
+    phases: Dict[str, float] = {}
 
     def get_pool() -> Any:
         # Started when the first run is due: a resumed campaign with nothing missing starts no Ray.
         nonlocal pool
         if pool is None:
+            begun = time.perf_counter()
             pool = OnRay(o.workers, o.address) if o.use_ray else Inline()
+            phases["workers_start"] = time.perf_counter() - begun
             progress(f"campaign: {folder}, runs on {pool.description}")
         return pool
 
@@ -106,12 +119,17 @@ def run_campaign(
     try:
         if state is None:
             try:
+                begun = time.perf_counter()
                 prepared, bench = identify_arm(o, folder, progress)
+                phases["identification"] = time.perf_counter() - begun
             except BaseException:
                 if not o.resume and not (folder / RESULTS).exists():
                     _remove_new(folder)
                 raise
+            begun = time.perf_counter()
             basis, tuning, identification = make_basis(o, prepared, bench, _runner(get_pool), progress)
+            # The tuning without starting the workers (its own phase).
+            phases["tuning"] = time.perf_counter() - begun - phases.get("workers_start", 0.0)
             state = {
                 "options": _options_state(o),
                 "basis": basis_to_state(basis),
@@ -132,15 +150,19 @@ def run_campaign(
         ran = 0
         simulated = 0.0
         workers = get_pool().workers if todo else 0
+        traces: Dict[Tuple[str, str], Any] = {}
         bar = _bar(len(todo), o.progress_bar)
         runs_started = time.perf_counter()
         try:
-            for spec, result in (get_pool().map(basis, todo) if todo else ()):
-                table.append(result.row)
-                _keep_record(folder, spec, result)
-                ran += 1
-                simulated += float(result.row.get("simulated_seconds") or 0.0)
-                bar.update(1)
+            for group in (get_pool().map(basis, todo) if todo else ()):
+                table.append_rows([result.row for _, result in group])
+                for spec, result in group:
+                    _keep_record(folder, spec, result, traces)
+                    simulated += float(result.row.get("simulated_seconds") or 0.0)
+                ran += len(group)
+                if "first_result" not in phases:
+                    phases["first_result"] = time.perf_counter() - runs_started
+                bar.update(len(group))
         finally:
             bar.close()
         run_seconds = time.perf_counter() - runs_started
@@ -150,6 +172,7 @@ def run_campaign(
             "runs_per_minute": 60 * ran / run_seconds if run_seconds > 0 and ran else None,
             "simulated_seconds_per_wall_second": simulated / run_seconds if run_seconds > 0 and ran else None,
             "workers": workers,
+            "phases": phases,
         }
         if ran:
             progress(
@@ -164,7 +187,7 @@ def run_campaign(
     result = CampaignResult(
         folder=folder, basis=basis, rows=rows, state=state, ran=ran, seconds=time.perf_counter() - started,
         executor=pool.description if pool is not None else "nothing (no run was missing)", warnings=warnings,
-        throughput=throughput,
+        throughput=throughput, traces=traces,
     )
     write_report(result, o)
     return result
@@ -191,9 +214,13 @@ def _read(table: ResultsTable, basis: Basis, o: CampaignOptions, warnings: List[
         raise CampaignError(f"{e}: the campaign cannot continue from it; move it aside to run every run again") from None
 
 
-def _keep_record(folder: Path, spec: RunSpec, result: RunResult) -> None:
+def _keep_record(folder: Path, spec: RunSpec, result: RunResult, traces: Dict[Tuple[str, str], Any]) -> None:
+    from .report import error_trace
+
     if result.record is not None:
         write_record(folder / RECORDS / f"{spec.scenario}_{spec.controller}_{spec.mode}.mcap", result.record)
+        if spec.mode == RECORDED_MODE:
+            traces[(spec.scenario, spec.controller)] = error_trace(result.record)
 
 
 class _NoBar:
