@@ -10,9 +10,11 @@ recomputed from ``records/*.mcap``.
 from __future__ import annotations
 
 import json
+import multiprocessing
+import os
 import time
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Set, Tuple
+from typing import Any, Callable, Dict, List, Optional, Set, Tuple
 
 import numpy as np
 
@@ -385,24 +387,69 @@ def markdown(result: BenchResult, figures: List[str]) -> str:
     return "\n".join(lines)
 
 
+#: The figures waiting to be drawn by :func:`_draw_one` in forked worker processes: set
+#: before the workers are forked, so they inherit it (closures over the runs' arrays cannot be
+#: pickled, and copying the records to the workers would cost more than drawing).
+_PENDING: List[Tuple[str, Callable[[Any], Any]]] = []
+_PENDING_FOLDER: List[Path] = []
+
+
+def _save(plt: Any, fig: Any, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def _draw_one(index: int) -> str:
+    import matplotlib.pyplot as plt
+
+    name, draw = _PENDING[index]
+    _save(plt, draw(plt), _PENDING_FOLDER[0] / name)
+    return name
+
+
+def _workers(jobs: int) -> int:
+    """Processes for drawing ``jobs`` figures: one per core this process may use, when fork
+    is available (the workers inherit the figures' data); 1 draws them here."""
+    if jobs < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(1, min(cores, jobs))
+
+
 def figures(result: BenchResult, folder: Path) -> List[str]:
-    """The figures of the paper for these runs; returns their file names."""
+    """The figures of the paper for these runs; returns their file names. Matplotlib draws
+    one figure at a time on one core, and every figure is independent of the others: they are
+    drawn in worker processes, one per core."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    dof = result.model.dof
-    names: List[str] = []
     folder.mkdir(exist_ok=True)
+    jobs = _figure_jobs(result)
+    workers = _workers(len(jobs))
+    if workers == 1:
+        for name, draw in jobs:
+            _save(plt, draw(plt), folder / name)
+        return [name for name, _ in jobs]
+    _PENDING[:] = jobs
+    _PENDING_FOLDER[:] = [folder]
+    try:
+        with multiprocessing.get_context("fork").Pool(workers) as pool:
+            return pool.map(_draw_one, range(len(jobs)), chunksize=1)
+    finally:
+        _PENDING.clear()
+        _PENDING_FOLDER.clear()
 
-    def save(fig: Any, name: str) -> None:
-        fig.tight_layout()
-        fig.savefig(folder / name, dpi=90)
-        plt.close(fig)
-        names.append(name)
 
-    def grid(title: str) -> Any:
+def _figure_jobs(result: BenchResult) -> List[Tuple[str, Callable[[Any], Any]]]:
+    """The figures of the paper for these runs, each a file name and a function that draws
+    it (given ``matplotlib.pyplot``) and returns the figure, in the report's order."""
+    dof = result.model.dof
+    jobs: List[Tuple[str, Callable[[Any], Any]]] = []
+
+    def grid(plt: Any, title: str) -> Any:
         cols = 2 if dof > 1 else 1
         fig, axes = plt.subplots((dof + cols - 1) // cols, cols, figsize=(11, 2.2 * ((dof + 1) // 2)), squeeze=False)
         fig.suptitle(title)
@@ -411,85 +458,119 @@ def figures(result: BenchResult, folder: Path) -> List[str]:
     every = max(1, len(result.runs[0].run.time) // 3000)
     ground = [r for r in result.runs if r.mode == "ground"] or result.runs
     # Figures 3, 4, 7: tracking per joint.
-    for r in ground:
-        fig, axes = grid(f"{TITLES[r.controller]} ({r.mode}): tracking per joint")
-        t = r.run.time[::every]
-        for j in range(dof):
-            axes[j].plot(t, r.run.q_desired[::every, j], label="desired", lw=1.5)
-            axes[j].plot(t, r.run.q[::every, j], "--", label="measured", lw=1)
-            axes[j].set_ylabel(f"q{j + 1} [rad]")
-        axes[0].legend(loc="upper right", fontsize=8)
-        axes[min(dof, len(axes)) - 1].set_xlabel("t [s]")
-        save(fig, f"tracking_{r.controller}_{r.mode}.png")
-    # Figures 5 and 8: tracking errors, every controller on one figure per mode.
-    for mode in result.options.modes:
-        runs = [r for r in result.runs if r.mode == mode]
-        fig, axes = grid(f"tracking error per joint ({mode} mode)")
-        for r in runs:
-            e = r.run.q_desired - r.run.q
+    def tracking(r: ControllerRun) -> Callable[[Any], Any]:
+        def draw(plt: Any) -> Any:
+            fig, axes = grid(plt, f"{TITLES[r.controller]} ({r.mode}): tracking per joint")
+            t = r.run.time[::every]
             for j in range(dof):
-                axes[j].plot(r.run.time[::every], e[::every, j], lw=0.8, label=TITLES[r.controller])
-        for j in range(dof):
-            axes[j].set_ylabel(f"e{j + 1} [rad]")
-            axes[j].set_xlabel("t [s]")
-        axes[0].legend(loc="upper right", fontsize=8)
-        save(fig, f"errors_{mode}.png")
+                axes[j].plot(t, r.run.q_desired[::every, j], label="desired", lw=1.5)
+                axes[j].plot(t, r.run.q[::every, j], "--", label="measured", lw=1)
+                axes[j].set_ylabel(f"q{j + 1} [rad]")
+            axes[0].legend(loc="upper right", fontsize=8)
+            axes[min(dof, len(axes)) - 1].set_xlabel("t [s]")
+            return fig
+
+        return draw
+
+    for r in ground:
+        jobs.append((f"tracking_{r.controller}_{r.mode}.png", tracking(r)))
+
+    # Figures 5 and 8: tracking errors, every controller on one figure per mode.
+    def errors(mode: str) -> Callable[[Any], Any]:
+        def draw(plt: Any) -> Any:
+            runs = [r for r in result.runs if r.mode == mode]
+            fig, axes = grid(plt, f"tracking error per joint ({mode} mode)")
+            for r in runs:
+                e = r.run.q_desired - r.run.q
+                for j in range(dof):
+                    axes[j].plot(r.run.time[::every], e[::every, j], lw=0.8, label=TITLES[r.controller])
+            for j in range(dof):
+                axes[j].set_ylabel(f"e{j + 1} [rad]")
+                axes[j].set_xlabel("t [s]")
+            axes[0].legend(loc="upper right", fontsize=8)
+            return fig
+
+        return draw
+
+    for mode in result.options.modes:
+        jobs.append((f"errors_{mode}.png", errors(mode)))
+
     # Figure 6: joints 3 and 6, VS against PD+, zoomed on a second around PD+'s worst joint-3 error.
     vs = next((r for r in ground if r.controller == "variable_structure"), None)
     pd = next((r for r in ground if r.controller == "pd_plus"), None)
     if vs is not None and pd is not None and dof >= 3:
-        # In the moving part: the first and last 5 % hold the starts from and stops at rest,
-        # where dry friction, not the law, sets the error.
-        e3 = np.abs(pd.run.q_desired[:, 2] - pd.run.q[:, 2])
-        edge = len(e3) // 20
-        k = edge + int(np.argmax(e3[edge : len(e3) - edge]))
-        window = slice(max(0, k - 500), k + 500)
-        shown = [j for j in (2, 5) if j < dof]
-        fig, axes = plt.subplots(1, len(shown), figsize=(11, 3.2), squeeze=False)
-        for ax, j in zip(axes.ravel(), shown):
-            ax.plot(pd.run.time[window], pd.run.q_desired[window, j], label="desired", lw=1.5)
-            ax.plot(vs.run.time[window], vs.run.q[window, j], "--", label="VS", lw=1)
-            ax.plot(pd.run.time[window], pd.run.q[window, j], ":", label="PD+", lw=1)
-            ax.set_title(f"joint {j + 1} (zoom)")
-            ax.set_xlabel("t [s]")
-            ax.set_ylabel("q [rad]")
-        axes[0, 0].legend(fontsize=8)
-        save(fig, "zoom_vs_pd_plus.png")
+
+        def zoom(plt: Any) -> Any:
+            assert vs is not None and pd is not None
+            # In the moving part: the first and last 5 % hold the starts from and stops at rest,
+            # where dry friction, not the law, sets the error.
+            e3 = np.abs(pd.run.q_desired[:, 2] - pd.run.q[:, 2])
+            edge = len(e3) // 20
+            k = edge + int(np.argmax(e3[edge : len(e3) - edge]))
+            window = slice(max(0, k - 500), k + 500)
+            shown = [j for j in (2, 5) if j < dof]
+            fig, axes = plt.subplots(1, len(shown), figsize=(11, 3.2), squeeze=False)
+            for ax, j in zip(axes.ravel(), shown):
+                ax.plot(pd.run.time[window], pd.run.q_desired[window, j], label="desired", lw=1.5)
+                ax.plot(vs.run.time[window], vs.run.q[window, j], "--", label="VS", lw=1)
+                ax.plot(pd.run.time[window], pd.run.q[window, j], ":", label="PD+", lw=1)
+                ax.set_title(f"joint {j + 1} (zoom)")
+                ax.set_xlabel("t [s]")
+                ax.set_ylabel("q [rad]")
+            axes[0, 0].legend(fontsize=8)
+            return fig
+
+        jobs.append(("zoom_vs_pd_plus.png", zoom))
+
     # Ground against space error, per controller.
+    def ground_vs_space(c: str, g: ControllerRun, s: ControllerRun) -> Callable[[Any], Any]:
+        def draw(plt: Any) -> Any:
+            fig, axes = grid(plt, f"{TITLES[c]}: ground against space tracking error")
+            for j in range(dof):
+                axes[j].plot(g.run.time[::every], (g.run.q_desired - g.run.q)[::every, j], lw=0.8, label="ground")
+                axes[j].plot(s.run.time[::every], (s.run.q_desired - s.run.q)[::every, j], "--", lw=0.8, label="space")
+                axes[j].set_ylabel(f"e{j + 1} [rad]")
+                axes[j].set_xlabel("t [s]")
+            axes[0].legend(loc="upper right", fontsize=8)
+            return fig
+
+        return draw
+
     for c in result.options.controllers:
         g = next((r for r in result.runs if r.controller == c and r.mode == "ground"), None)
         s = next((r for r in result.runs if r.controller == c and r.mode == "space"), None)
-        if g is None or s is None:
-            continue
-        fig, axes = grid(f"{TITLES[c]}: ground against space tracking error")
-        for j in range(dof):
-            axes[j].plot(g.run.time[::every], (g.run.q_desired - g.run.q)[::every, j], lw=0.8, label="ground")
-            axes[j].plot(s.run.time[::every], (s.run.q_desired - s.run.q)[::every, j], "--", lw=0.8, label="space")
-            axes[j].set_ylabel(f"e{j + 1} [rad]")
-            axes[j].set_xlabel("t [s]")
-        axes[0].legend(loc="upper right", fontsize=8)
-        save(fig, f"ground_vs_space_{c}.png")
+        if g is not None and s is not None:
+            jobs.append((f"ground_vs_space_{c}.png", ground_vs_space(c, g, s)))
+
     # The identified model's torque against the measured one on the held-out run.
-    fig, axes = grid("held-out run: measured torque against the identified (consistent) model")
-    for j, (measured, predicted) in enumerate(result.predicted):
-        # Points, not lines: the rows slower than the velocity threshold are gone, and a line
-        # across the gap would look like a torque step.
-        axes[j].plot(measured, ".", ms=1.5, label="measured")
-        axes[j].plot(predicted, ".", ms=1.5, label="identified")
-        axes[j].set_ylabel(f"τ{j + 1} [N m]")
-        axes[j].set_xlabel("equation (100 Hz sample, slow ones removed)")
-    axes[0].legend(loc="upper right", fontsize=8)
-    save(fig, "identified_torque.png")
+    def identified(plt: Any) -> Any:
+        fig, axes = grid(plt, "held-out run: measured torque against the identified (consistent) model")
+        for j, (measured, predicted) in enumerate(result.predicted):
+            # Points, not lines: the rows slower than the velocity threshold are gone, and a line
+            # across the gap would look like a torque step.
+            axes[j].plot(measured, ".", ms=1.5, label="measured")
+            axes[j].plot(predicted, ".", ms=1.5, label="identified")
+            axes[j].set_ylabel(f"τ{j + 1} [N m]")
+            axes[j].set_xlabel("equation (100 Hz sample, slow ones removed)")
+        axes[0].legend(loc="upper right", fontsize=8)
+        return fig
+
+    jobs.append(("identified_torque.png", identified))
+
     # The excitation design's convergence.
     h = result.excitation.history
     if len(h["iteration"]):
-        fig, ax = plt.subplots(figsize=(6, 3.2))
-        ax.semilogy(h["iteration"], h["condition"], label="cond(W1)")
-        ax.semilogy(h["iteration"], h["normalised_condition"], label="normalised")
-        ax.set_xlabel("iteration")
-        ax.legend()
-        save(fig, "excitation_design.png")
-    return names
+
+        def convergence(plt: Any) -> Any:
+            fig, ax = plt.subplots(figsize=(6, 3.2))
+            ax.semilogy(h["iteration"], h["condition"], label="cond(W1)")
+            ax.semilogy(h["iteration"], h["normalised_condition"], label="normalised")
+            ax.set_xlabel("iteration")
+            ax.legend()
+            return fig
+
+        jobs.append(("excitation_design.png", convergence))
+    return jobs
 
 
 def write_report(result: BenchResult) -> Path:
