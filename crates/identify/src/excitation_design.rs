@@ -13,6 +13,7 @@
 //! satisfies the limits on the grid; the grid limits are tightened by a margin, and the result
 //! is checked on a grid ten times finer.
 
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
@@ -224,6 +225,11 @@ pub struct ExcitationSolverSettings {
     /// The optimiser stops when the step bound fell below this fraction of
     /// [`ExcitationOptions::step_bound`] (default 1e-6).
     pub smallest_step_bound: f64,
+    /// The step's QP starts from the grid limits whose slack is at most this fraction of
+    /// their half range and adds the others its solution violates (default 0.05: the rows
+    /// near their limit, where the active ones are; the result does not depend on it, only
+    /// the number of QP solves does).
+    pub working_set_slack: f64,
     /// Sharpness `p` of the smoothed condition number minimised first (default 30: within
     /// `2 ln(52)/30 ≈ 0.26` of `ln cond` for the KR210's 52 base parameters, smooth enough
     /// for BFGS); `None` minimises the exact one only.
@@ -242,6 +248,7 @@ impl Default for ExcitationSolverSettings {
             step_bound_shrink: 0.25,
             step_bound_growth: 2.0,
             smallest_step_bound: 1e-6,
+            working_set_slack: 0.05,
             smoothing: Some(30.0),
         }
     }
@@ -306,6 +313,12 @@ impl ExcitationSolverSettings {
             "in (0, 1)",
         )?;
         require(
+            nonnegative(self.working_set_slack),
+            "working set slack",
+            format!("{:?}", self.working_set_slack),
+            "a finite number >= 0",
+        )?;
+        require(
             self.smoothing.is_none_or(positive),
             "smoothing sharpness",
             format!("{:?}", self.smoothing),
@@ -364,6 +377,9 @@ pub struct ExcitationDesign {
     pub fine_grid_violation: f64,
     /// Wall time (s).
     pub seconds: f64,
+    /// Whether the caller's progress callback stopped the optimiser (see
+    /// [`design_excitation_with_control`]): the result is then the last accepted iterate.
+    pub stopped_by_caller: bool,
 }
 
 /// The free coefficients `z` and the exact elimination of the boundary conditions.
@@ -785,7 +801,9 @@ pub fn design_excitation<const N: usize>(
     start: &[f64],
     options: &ExcitationOptions,
 ) -> Result<ExcitationDesign, IdentifyError> {
-    design_excitation_with_progress(model, layout, base, limits, start, options, &mut |_| {})
+    design_excitation_with_control(model, layout, base, limits, start, options, &mut |_| {
+        ControlFlow::Continue(())
+    })
 }
 
 /// As [`design_excitation`], calling `progress` with every iteration (the start first) as
@@ -798,6 +816,25 @@ pub fn design_excitation_with_progress<const N: usize>(
     start: &[f64],
     options: &ExcitationOptions,
     progress: &mut dyn FnMut(&ExcitationProgress),
+) -> Result<ExcitationDesign, IdentifyError> {
+    design_excitation_with_control(model, layout, base, limits, start, options, &mut |p| {
+        progress(p);
+        ControlFlow::Continue(())
+    })
+}
+
+/// As [`design_excitation_with_progress`], the callback deciding after every iteration
+/// whether the optimiser goes on: `ControlFlow::Break(())` stops it at once (a user's
+/// interrupt, a deadline) and the design is the last accepted iterate, with
+/// [`ExcitationDesign::stopped_by_caller`] set.
+pub fn design_excitation_with_control<const N: usize>(
+    model: &Model<f64, N>,
+    layout: &ParameterLayout,
+    base: &BaseParameters,
+    limits: &ExcitationLimits,
+    start: &[f64],
+    options: &ExcitationOptions,
+    progress: &mut dyn FnMut(&ExcitationProgress) -> ControlFlow<()>,
 ) -> Result<ExcitationDesign, IdentifyError> {
     let clock = Instant::now();
     let (param, constraints, times) = checked_problem::<N>(limits, start, options)?;
@@ -820,6 +857,7 @@ pub fn design_excitation_with_progress<const N: usize>(
         iteration: 0,
         history: Vec::new(),
         progress,
+        stopped: false,
     };
     run.record(constraints.violation(start, param.per_joint()), 0.0, true);
     // First a smoothed condition number (kinks where the extreme singular values cross stall
@@ -827,7 +865,9 @@ pub fn design_excitation_with_progress<const N: usize>(
     if let Some(sharpness) = options.solver.smoothing {
         run.minimise(Some(sharpness))?;
     }
-    run.minimise(None)?;
+    if !run.stopped {
+        run.minimise(None)?;
+    }
     let current = finite_conditions(run.current, "at the result")?;
     let trajectory = param.trajectory(&run.z);
     let fine_grid_violation = limit_violation(&trajectory, limits, 10 * options.grid_points);
@@ -838,6 +878,7 @@ pub fn design_excitation_with_progress<const N: usize>(
         history: run.history,
         fine_grid_violation,
         seconds: clock.elapsed().as_secs_f64(),
+        stopped_by_caller: run.stopped,
     })
 }
 
@@ -891,11 +932,14 @@ struct Run<'a, 'p, const N: usize> {
     current: (f64, f64),
     iteration: usize,
     history: Vec<ExcitationProgress>,
-    progress: &'p mut dyn FnMut(&ExcitationProgress),
+    progress: &'p mut dyn FnMut(&ExcitationProgress) -> ControlFlow<()>,
+    /// Set when `progress` asked to stop.
+    stopped: bool,
 }
 
 impl<const N: usize> Run<'_, '_, N> {
-    /// Appends the current iterate to the history and reports it.
+    /// Appends the current iterate to the history and reports it; notes whether the caller
+    /// asked to stop.
     fn record(&mut self, violation: f64, step: f64, accepted: bool) {
         let entry = ExcitationProgress {
             iteration: self.iteration,
@@ -906,7 +950,9 @@ impl<const N: usize> Run<'_, '_, N> {
             accepted,
             seconds: self.clock.elapsed().as_secs_f64(),
         };
-        (self.progress)(&entry);
+        if (self.progress)(&entry).is_break() {
+            self.stopped = true;
+        }
         self.history.push(entry);
     }
 
@@ -930,7 +976,8 @@ impl<const N: usize> Run<'_, '_, N> {
         let bound = options.step_bound;
         let mut box_bound = bound;
         let mut recent: Vec<f64> = vec![f];
-        while self.iteration < options.max_iterations
+        while !self.stopped
+            && self.iteration < options.max_iterations
             && box_bound > settings.smallest_step_bound * bound
         {
             if stalled(&recent, f, settings) {
@@ -943,6 +990,7 @@ impl<const N: usize> Run<'_, '_, N> {
                 &hessian,
                 box_bound,
                 self.per_joint,
+                settings,
             )?;
             let slope: f64 = gradient.iter().zip(&step).map(|(g, d)| g * d).sum();
             if slope > -settings.descent_tolerance {
@@ -1051,7 +1099,13 @@ fn update_bfgs(b: &mut Mat<f64>, s: &[f64], y: &[f64]) {
     }
 }
 
-/// The clarabel QP of one SCP step: `min gᵀd + ½dᵀBd` with `G(z + d) ≤ h` and `|d_k| ≤ Δ`.
+/// The QP of one SCP step: `min gᵀd + ½dᵀBd` with `G(z + d) ≤ h` and `|d_k| ≤ Δ`, solved by
+/// constraint generation. Most grid limits are far from active (a limit is tight at a few
+/// instants of the period), and clarabel's cost grows with the number of rows, so the QP is
+/// solved on the rows within `working_set_slack` of their limit (a relaxation: its feasible
+/// set contains the full one); the rows its solution violates are added and it is solved
+/// again, until the solution meets every row. That solution is then the full QP's: optimal
+/// on a larger set and feasible on the smaller one.
 fn qp_step(
     constraints: &LinearLimits,
     z: &[f64],
@@ -1059,8 +1113,67 @@ fn qp_step(
     hessian: &Mat<f64>,
     bound: f64,
     per_joint: usize,
+    settings: &ExcitationSolverSettings,
 ) -> Result<Vec<f64>, IdentifyError> {
-    let n = z.len();
+    let slack: Vec<f64> = constraints
+        .rows
+        .iter()
+        .zip(&constraints.bound)
+        .map(|((joint, row), b)| {
+            let zi = &z[joint * per_joint..(joint + 1) * per_joint];
+            (b - row.iter().zip(zi).map(|(a, v)| a * v).sum::<f64>()).max(0.0)
+        })
+        .collect();
+    let mut working: Vec<bool> = slack
+        .iter()
+        .zip(&constraints.scale)
+        .map(|(s, scale)| *s <= settings.working_set_slack * scale)
+        .collect();
+    loop {
+        let rows: Vec<usize> = (0..working.len()).filter(|&r| working[r]).collect();
+        let step = qp_on_rows(
+            constraints,
+            &rows,
+            &slack,
+            gradient,
+            hessian,
+            bound,
+            per_joint,
+        )?;
+        let mut added = false;
+        for (r, ((joint, row), (s, scale))) in constraints
+            .rows
+            .iter()
+            .zip(slack.iter().zip(&constraints.scale))
+            .enumerate()
+        {
+            if working[r] {
+                continue;
+            }
+            let di = &step[joint * per_joint..(joint + 1) * per_joint];
+            let change: f64 = row.iter().zip(di).map(|(a, d)| a * d).sum();
+            if (change - s) / scale > settings.feasibility_tolerance {
+                working[r] = true;
+                added = true;
+            }
+        }
+        if !added {
+            return Ok(step);
+        }
+    }
+}
+
+/// The clarabel QP of [`qp_step`] on the grid limits `rows` (their slack at `z` in `slack`).
+fn qp_on_rows(
+    constraints: &LinearLimits,
+    rows: &[usize],
+    slack: &[f64],
+    gradient: &[f64],
+    hessian: &Mat<f64>,
+    bound: f64,
+    per_joint: usize,
+) -> Result<Vec<f64>, IdentifyError> {
+    let n = gradient.len();
     // Upper triangle, column by column.
     let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
     for j in 0..n {
@@ -1071,31 +1184,25 @@ fn qp_step(
         colptr.push(rowval.len());
     }
     let p = CscMatrix::new(n, n, colptr, rowval, nzval);
-    let (mut rows, mut cols, mut values, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (r, (((joint, row), bound), _)) in constraints
-        .rows
-        .iter()
-        .zip(&constraints.bound)
-        .zip(&constraints.scale)
-        .enumerate()
-    {
-        let zi = &z[joint * per_joint..(joint + 1) * per_joint];
-        let slack = bound - row.iter().zip(zi).map(|(a, b)| a * b).sum::<f64>();
+    let (mut a_rows, mut cols, mut values, mut b) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (k, &r) in rows.iter().enumerate() {
+        let (joint, row) = &constraints.rows[r];
         for (c, v) in row.iter().enumerate() {
-            rows.push(r);
+            a_rows.push(k);
             cols.push(joint * per_joint + c);
             values.push(*v);
         }
-        b.push(slack.max(0.0));
+        b.push(slack[r]);
     }
-    let m = constraints.rows.len();
+    let m = rows.len();
     for c in 0..n {
-        rows.extend([m + 2 * c, m + 2 * c + 1]);
+        a_rows.extend([m + 2 * c, m + 2 * c + 1]);
         cols.extend([c, c]);
         values.extend([1.0, -1.0]);
         b.extend([bound, bound]);
     }
-    let a = CscMatrix::new_from_triplets(m + 2 * n, n, rows, cols, values);
+    let a = CscMatrix::new_from_triplets(m + 2 * n, n, a_rows, cols, values);
     let settings = DefaultSettings::<f64> {
         verbose: false,
         ..DefaultSettings::default()
@@ -1162,6 +1269,91 @@ mod tests {
             e.to_string()
                 .contains("joint 5: no trajectory meets the limits"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn the_working_set_qp_is_the_full_qp() {
+        // Steepest descent under the limits from a feasible start: the step pushes several
+        // limits, so rows outside the first working set become active and must be added.
+        let limits = ExcitationLimits::paper();
+        let options = ExcitationOptions {
+            fundamental: 0.5,
+            grid_points: 100,
+            ..ExcitationOptions::default()
+        };
+        let (param, constraints, _) = checked_problem::<6>(
+            &limits,
+            &random_feasible_coefficients(&limits, &options, &mut SplitMix64::new(3)).unwrap(),
+            &options,
+        )
+        .unwrap();
+        let z = random_feasible_coefficients(&limits, &options, &mut SplitMix64::new(3)).unwrap();
+        let mut rng = SplitMix64::new(9);
+        let gradient: Vec<f64> = (0..z.len()).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let hessian = Mat::<f64>::identity(z.len(), z.len());
+        let all_rows = ExcitationSolverSettings {
+            working_set_slack: f64::MAX,
+            ..ExcitationSolverSettings::default()
+        };
+        let per_joint = param.per_joint();
+        let full = qp_step(
+            &constraints,
+            &z,
+            &gradient,
+            &hessian,
+            10.0,
+            per_joint,
+            &all_rows,
+        )
+        .unwrap();
+        let settings = ExcitationSolverSettings::default();
+        let working = qp_step(
+            &constraints,
+            &z,
+            &gradient,
+            &hessian,
+            10.0,
+            per_joint,
+            &settings,
+        )
+        .unwrap();
+        // Both are clarabel's solutions of one strictly convex QP, each to its default
+        // tolerances (1e-8 relative): they agree to about that, on a step of order 1.
+        let scale = full.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(scale > 1e-3, "the step is not trivial: {scale}");
+        for (a, b) in full.iter().zip(&working) {
+            assert!((a - b).abs() <= 1e-6 * scale, "{a} vs {b}");
+        }
+        let trial: Vec<f64> = z.iter().zip(&working).map(|(a, d)| a + d).collect();
+        assert!(constraints.violation(&trial, per_joint) <= settings.feasibility_tolerance);
+        // The first working set left rows out that the step needed: the test exercises the
+        // constraint generation, not only the screen.
+        let first: usize = constraints
+            .rows
+            .iter()
+            .zip(&constraints.bound)
+            .zip(&constraints.scale)
+            .filter(|(((j, row), b), s)| {
+                let zi = &z[j * per_joint..(j + 1) * per_joint];
+                *b - row.iter().zip(zi).map(|(a, v)| a * v).sum::<f64>()
+                    <= settings.working_set_slack * **s
+            })
+            .count();
+        let full_trial: Vec<f64> = z.iter().zip(&full).map(|(a, d)| a + d).collect();
+        let active = constraints
+            .rows
+            .iter()
+            .zip(&constraints.bound)
+            .zip(&constraints.scale)
+            .filter(|(((j, row), b), s)| {
+                let zi = &full_trial[j * per_joint..(j + 1) * per_joint];
+                (row.iter().zip(zi).map(|(a, v)| a * v).sum::<f64>() - *b) / **s > -1e-6
+            })
+            .count();
+        assert!(
+            active > 0 && first < constraints.rows.len(),
+            "{first} {active}"
         );
     }
 }

@@ -95,8 +95,8 @@ pub use error::IdentifyError;
 pub use excitation_design::{
     ConditionObjective, ExcitationDesign, ExcitationLimits, ExcitationOptions,
     ExcitationParametrisation, ExcitationProgress, ExcitationSolverSettings, FUNDAMENTAL_RANGE,
-    design_excitation, design_excitation_with_progress, limit_violation,
-    random_feasible_coefficients,
+    design_excitation, design_excitation_with_control, design_excitation_with_progress,
+    limit_violation, random_feasible_coefficients,
 };
 pub use experiment_options::ExperimentOptions;
 pub use fourier_trajectory::{Derivative, FourierTrajectory, basis};

@@ -73,3 +73,46 @@ fn optimised_kr210_excitation_is_far_better_conditioned_than_random_and_feasible
         }
     }
 }
+
+#[test]
+fn a_callback_that_breaks_stops_the_design_at_that_iteration() {
+    use std::ops::ControlFlow;
+    let model = Model::<f64, 6>::default_robot();
+    let layout = ParameterLayout::new(6, DriveTerms::none()).unwrap();
+    let base = structural_base_parameters(&model, &layout, 300, 1, BaseParameterOptions::default())
+        .unwrap();
+    let limits = ExcitationLimits::paper();
+    let options = ExcitationOptions {
+        fundamental: 0.5,
+        grid_points: 100,
+        max_iterations: 50,
+        ..ExcitationOptions::default()
+    };
+    let start = random_feasible_coefficients(&limits, &options, &mut SplitMix64::new(3)).unwrap();
+    let mut calls = 0;
+    let design = zerog_identify::design_excitation_with_control(
+        &model,
+        &layout,
+        &base,
+        &limits,
+        &start,
+        &options,
+        &mut |p| {
+            calls += 1;
+            if p.iteration == 3 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+    )
+    .unwrap();
+    assert!(design.stopped_by_caller);
+    assert_eq!(calls, 4);
+    assert_eq!(design.history.last().unwrap().iteration, 3);
+    // The result is the last accepted iterate, within the limits, no worse than the start.
+    assert!(design.fine_grid_violation <= 0.0);
+    assert!(design.condition.0 <= design.start_condition.0);
+    let full = design_excitation(&model, &layout, &base, &limits, &start, &options).unwrap();
+    assert!(!full.stopped_by_caller);
+}

@@ -15,7 +15,7 @@ use zerog_identify::{
     BaseParameterOptions, ConditionObjective, ConsistentOptions, CsvColumns, DriveTerms,
     ExcitationLimits, ExcitationOptions, ExperimentRecord, Identification, IdentificationOptions,
     IdentifyError as RustIdentifyError, IdentifyLimits, IdentifyWarning, LeastSquaresEstimate,
-    ParameterLayout, Processing, SolverStatus, SplitMix64, design_excitation_with_progress,
+    ParameterLayout, Processing, SolverStatus, SplitMix64, design_excitation_with_control,
     physical_consistency, physically_consistent_estimate, process_experiment,
     random_feasible_coefficients, structural_base_parameters, validate_experiments,
 };
@@ -1386,9 +1386,17 @@ pub(crate) fn design_excitation_trajectory(
             ..ExcitationOptions::default()
         };
         let inner = &*model.inner;
+        let mut interrupt = None;
         let design = py
-            .detach(|| with_compiled!(inner, m => design(m, &limits, &options, seed, verbose)))
+            .detach(|| {
+                with_compiled!(inner, m => design(m, &limits, &options, seed, verbose, &mut interrupt))
+            })
             .map_err(identify_error)?;
+        // Ctrl-C (or any signal handler's exception) stopped the optimiser: raised as Python
+        // would have raised it.
+        if let Some(e) = interrupt {
+            return Err(e);
+        }
         let t = &design.trajectory;
         let history = PyDict::new(py);
         let h = &design.history;
@@ -1424,13 +1432,16 @@ pub(crate) fn design_excitation_trajectory(
 }
 
 /// The structural base parameters, a random feasible start, then the optimiser (with no
-/// iterations, the start as it is).
+/// iterations, the start as it is). After every iteration Python's signal handlers run (the
+/// design runs without the GIL, so Ctrl-C would otherwise wait for its end); the first
+/// exception they raise stops the optimiser and is left in `interrupt`.
 fn design<const N: usize>(
     model: &Model<f64, N>,
     limits: &ExcitationLimits,
     options: &ExcitationOptions,
     seed: u64,
     verbose: bool,
+    interrupt: &mut Option<PyErr>,
 ) -> Result<zerog_identify::ExcitationDesign, RustIdentifyError> {
     let layout = ParameterLayout::new(N, DriveTerms::none())?;
     // As in `identify`: twice as many random states as columns excite every combination.
@@ -1444,6 +1455,13 @@ fn design<const N: usize>(
         if verbose {
             eprintln!("{p}");
         }
+        match Python::attach(|py| py.check_signals()) {
+            Ok(()) => std::ops::ControlFlow::Continue(()),
+            Err(e) => {
+                *interrupt = Some(e);
+                std::ops::ControlFlow::Break(())
+            }
+        }
     };
-    design_excitation_with_progress(model, &layout, &base, limits, &start, options, &mut report)
+    design_excitation_with_control(model, &layout, &base, limits, &start, options, &mut report)
 }
