@@ -52,6 +52,9 @@ def test_sigint_during_the_design_raises_keyboard_interrupt_within_seconds():
     assert out.strip() == "interrupted"
     assert "Traceback" not in err and "panicked" not in err, err
     # Stopped at the next iteration, not at the end of the design.
-    last = [l for l in err.splitlines() if l.startswith("excitation ")][-1]
+    # The signal may arrive before the check that follows the line already read: the
+    # iterations printed are those read before it and any after.
+    printed = [l for l in [*lines, *err.splitlines()] if l.startswith("excitation ")]
+    last = printed[-1]
     assert int(last.split(":")[0].split()[1]) < 1000
     assert waited < 30
