@@ -185,11 +185,11 @@ def test_repeated_or_backward_time_names_the_sample():
         zerog.Experiment(t, np.zeros((10, 1)))
 
 
-def test_an_experiment_too_large_for_memory_is_a_memory_error():
+def test_an_experiment_whose_w_exceeds_memory_is_identified_and_predicted_streamed():
     # The issue's case: 10^6 samples of q only under a 2 GB address-space cap, where W alone
-    # needs 3.7 GB. identify streams its equations (W never exists) so it succeeds; predict,
-    # which returns every processed row, materialises W and is refused with the size. In a
-    # child process, so the cap does not reach this one.
+    # needs 3.7 GB. identify streams its equations (W never exists) and so does predict,
+    # which keeps only the two torque series per joint: both succeed. In a child process, so
+    # the cap does not reach this one.
     code = textwrap.dedent(
         """
         import resource, numpy as np, zerog
@@ -201,13 +201,15 @@ def test_an_experiment_too_large_for_memory_is_a_memory_error():
         experiment = zerog.Experiment(t, q, tau)
         identification = zerog.identify(zerog.Model.default_robot(), experiment, check_excitation=False)
         assert identification.rows == 6 * (n - 2), identification.rows
-        try:
-            identification.predict(experiment)
-        except MemoryError as e:
-            print("MemoryError:", e)
+        pairs = identification.predict(experiment)
+        assert len(pairs) == 6
+        for j, (measured, predicted) in enumerate(pairs):
+            assert measured.shape == predicted.shape == (n - 2,), (j, measured.shape, predicted.shape)
+            assert np.array_equal(measured, tau[1:-1, j]), j
+            assert np.all(np.isfinite(predicted)), j
+        print("predicted", sum(len(p) for _, p in pairs))
         """
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.startswith("MemoryError: identification of 1000000 samples"), out.stdout + out.stderr
-    assert "bytes" in out.stdout
+    assert out.stdout.strip() == f"predicted {6 * (10**6 - 2)}", out.stdout + out.stderr

@@ -6,9 +6,12 @@ of the default robot (simulated Fourier motion at 1 kHz), per processing path.
 Paths: ``no filter`` (q, qd, qdd and tau given), ``filter`` (q and tau only: a 4th-order
 20 Hz position filter, 100-sample borders, derivatives by differences), ``decimation`` (q,
 qd, qdd, tau decimated by 10 to 100 Hz), ``several files`` (the no-filter log split into four
-experiments identified together). Each case runs in a child process that loads the arrays
-from .npy files and reports its own peak RSS (``ru_maxrss``), its RSS before loading
-(interpreter, numpy and zerog), the input arrays' bytes, and the time of ``identify`` alone.
+experiments identified together), ``record on disk`` (the log written as an MCAP record with
+zerog's writer, time, q, qd and tau, read by ``Experiment.from_record``; qdd by differences
+of the measured qd; input = those four signals as float64). Each case runs in a child process that loads the arrays
+from .npy files (or the record) and reports its own peak RSS (``VmHWM``), its RSS before loading
+(interpreter, numpy and zerog), the input arrays' bytes, and the time of ``identify`` alone
+(the record's reading is in the ``Experiment()`` column).
 """
 
 from __future__ import annotations
@@ -16,7 +19,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -25,16 +27,27 @@ from pathlib import Path
 
 import numpy as np
 
-PATHS = ("no filter", "filter", "decimation", "several files")
+PATHS = ("no filter", "filter", "decimation", "several files", "record on disk")
 RATE = 1000.0
 
 
-def _rss_kib() -> int:
+def _status_kib(field: str) -> int:
     with open("/proc/self/status") as f:
         for line in f:
-            if line.startswith("VmRSS:"):
+            if line.startswith(f"{field}:"):
                 return int(line.split()[1])
-    raise RuntimeError("no VmRSS in /proc/self/status")
+    raise RuntimeError(f"no {field} in /proc/self/status")
+
+
+def _rss_kib() -> int:
+    return _status_kib("VmRSS")
+
+
+def _peak_rss_kib() -> int:
+    # VmHWM is the peak of this process image's own memory. Not ru_maxrss: Linux carries the
+    # peak of the image replaced by exec (here the parent's, holding the simulated log) into
+    # it, which hides every child peak below the parent's.
+    return _status_kib("VmHWM")
 
 
 def simulate(m: int, folder: Path) -> None:
@@ -52,6 +65,11 @@ def simulate(m: int, folder: Path) -> None:
     tau = model.inverse_dynamics(q, qd, qdd)
     for name, a in (("time", t), ("q", q), ("qd", qd), ("qdd", qdd), ("tau", tau)):
         np.save(folder / f"{name}.npy", np.ascontiguousarray(a))
+    from zerog.records import RecordWriter, RunMetadata
+
+    with RecordWriter(folder / "log.mcap", RunMetadata.for_model(model).to_dict()) as writer:
+        for k in range(m):
+            writer.write_joint_state(float(t[k]), q[k], qd[k], tau[k])
 
 
 def child(folder: Path, path: str) -> None:
@@ -60,16 +78,25 @@ def child(folder: Path, path: str) -> None:
 
     model = Model.default_robot()
     before = _rss_kib()
-    names = ("time", "q", "tau") if path == "filter" else ("time", "q", "tau", "qd", "qdd")
-    arrays = {n: np.load(folder / f"{n}.npy") for n in names}
-    input_bytes = sum(a.nbytes for a in arrays.values())
+    if path == "record on disk":
+        samples = len(np.load(folder / "time.npy", mmap_mode="r"))
+        arrays = {}
+        # The signals the experiment takes from the record: time, q, qd, tau.
+        input_bytes = samples * 8 * (1 + 3 * model.dof)
+    else:
+        names = ("time", "q", "tau") if path == "filter" else ("time", "q", "tau", "qd", "qdd")
+        arrays = {n: np.load(folder / f"{n}.npy") for n in names}
+        input_bytes = sum(a.nbytes for a in arrays.values())
+        samples = len(arrays["time"])
     options: dict = {"check_excitation": False}
     if path == "filter":
         options.update(position_filter=(4, 20.0), border=100)
     elif path == "decimation":
         options.update(decimation=10)
     start = time.perf_counter()
-    if path == "several files":
+    if path == "record on disk":
+        experiments = Experiment.from_record(folder / "log.mcap")
+    elif path == "several files":
         m = len(arrays["time"])
         bounds = np.linspace(0, m, 5).astype(int)
         experiments = [
@@ -78,16 +105,19 @@ def child(folder: Path, path: str) -> None:
     else:
         experiments = Experiment(**arrays)
     built = time.perf_counter()
+    cpu = time.process_time()
     identification = identify(model, experiments, **options)
     done = time.perf_counter()
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    cpu = time.process_time() - cpu
+    peak = _peak_rss_kib()
     print(
         json.dumps(
             {
                 "path": path,
-                "samples": len(arrays["time"]),
+                "samples": samples,
                 "experiment_s": built - start,
                 "identify_s": done - built,
+                "identify_cpu_s": cpu,
                 "baseline_mib": before / 1024,
                 "peak_mib": peak / 1024,
                 "input_mib": input_bytes / 2**20,
@@ -106,8 +136,12 @@ def main() -> None:
     if args.child:
         child(Path(args.child[0]), args.child[1])
         return
-    print("| M | path | identify [s] | Experiment() [s] | peak RSS [MiB] | before loading [MiB] | input arrays [MiB] | (peak − before) / input |")
-    print("|---|---|---|---|---|---|---|---|")
+    print(f"load average {os.getloadavg()[0]:.2f} at the start")
+    print(
+        "| M | path | identify [s] | identify CPU (all threads) [s] | Experiment() [s] | peak RSS [MiB] | "
+        "before loading [MiB] | input arrays [MiB] | (peak − before) / input |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
     for m in args.sizes:
         with tempfile.TemporaryDirectory(prefix="zerog-long-logs-") as tmp:
             folder = Path(tmp)
@@ -120,12 +154,13 @@ def main() -> None:
                     env=os.environ,
                 )
                 if out.returncode != 0:
-                    print(f"| {m} | {path} | failed: {out.stderr.strip().splitlines()[-1]} | | | | | |")
+                    print(f"| {m} | {path} | failed: {out.stderr.strip().splitlines()[-1]} | | | | | | |")
                     continue
                 r = json.loads(out.stdout.strip().splitlines()[-1])
                 ratio = (r["peak_mib"] - r["baseline_mib"]) / r["input_mib"]
                 print(
-                    f"| {m} | {path} | {r['identify_s']:.3f} | {r['experiment_s']:.3f} | {r['peak_mib']:.0f} | "
+                    f"| {m} | {path} | {r['identify_s']:.3f} | {r['identify_cpu_s']:.3f} | {r['experiment_s']:.3f} | "
+                    f"{r['peak_mib']:.0f} | "
                     f"{r['baseline_mib']:.0f} | {r['input_mib']:.0f} | {ratio:.2f} |",
                     flush=True,
                 )

@@ -187,29 +187,43 @@ impl ButterworthLowPass {
     }
 
     /// [`Self::run_pass`] on every column of a row-major block, over its rows forward or
-    /// `backward`.
+    /// `backward`. All sections run on a row before the next row: a block is larger than the
+    /// caches, and one sweep over it instead of one per section keeps the traffic to memory
+    /// at a single read and write per value. Each section sees the same values in the same
+    /// order as in `run_pass` (a section's input at row `k` is the previous section's output
+    /// there, and every section starts in the steady state of the block's first row), so
+    /// the result is the same to the bit.
     fn run_pass_columns(&self, x: &mut [f64], width: usize, backward: bool) {
         let rows = x.len() / width;
         let first = if backward { rows - 1 } else { 0 };
-        let start: Vec<f64> = x[first * width..(first + 1) * width].to_vec();
-        let (mut s0, mut s1) = (vec![0.0; width], vec![0.0; width]);
-        for section in &self.sections {
-            let [b0, b1, b2] = section.b;
-            let [a1, a2] = section.a;
-            for c in 0..width {
-                [s0[c], s1[c]] = section.steady_state(start[c]);
-            }
-            for i in 0..rows {
-                let k = if backward { rows - 1 - i } else { i };
-                let v = &mut x[k * width..(k + 1) * width];
-                for ((v, s0), s1) in v.iter_mut().zip(s0.iter_mut()).zip(s1.iter_mut()) {
-                    let y = b0 * *v + *s0;
-                    *s0 = b1 * *v - a1 * y + *s1;
-                    *s1 = b2 * *v - a2 * y;
-                    *v = y;
-                }
+        let count = self.sections.len();
+        // Per section, its two state values of every column: section `i`'s are
+        // `states[2 i width ..][..width]` and the next `width`.
+        let mut states = vec![0.0; 2 * count * width];
+        for (i, section) in self.sections.iter().enumerate() {
+            let (s0, s1) = states[2 * i * width..2 * (i + 1) * width].split_at_mut(width);
+            let start = &x[first * width..(first + 1) * width];
+            for ((s0, s1), &u) in s0.iter_mut().zip(s1.iter_mut()).zip(start) {
+                [*s0, *s1] = section.steady_state(u);
             }
         }
+        pulp::Arch::new().dispatch(SectionsOnRows {
+            sections: &self.sections,
+            x,
+            states: &mut states,
+            width,
+            backward,
+        });
+    }
+
+    /// Samples over which a start-up difference dies out: the impulse response falls as
+    /// `ρ^k` (`ρ` the largest pole modulus), below `e^-40` (under a double's rounding) after
+    /// `40 / −ln ρ` samples, plus the padding whose odd extension starts each pass. Filtering
+    /// a stretch of a signal with this many extra samples on each side gives, on the stretch,
+    /// the whole signal's filtered values to rounding.
+    pub(crate) fn settling_samples(&self) -> usize {
+        let rho = self.largest_pole_modulus();
+        (40.0 / -rho.ln()).ceil() as usize + self.padding(usize::MAX)
     }
 
     /// The slowest decay per sample of the filter's impulse response: the largest pole
@@ -241,9 +255,78 @@ impl ButterworthLowPass {
     }
 }
 
+/// The cascade of sections run on every column of a row-major block, row after row, with
+/// the states of every section and column: compiled (through `pulp`'s dispatch) for the
+/// widest vectors the processor has, as the columns are independent and the loop over them
+/// vectorises. Multiplies and adds stay separate at every width (Rust never fuses them), so
+/// every processor gives the same bits.
+struct SectionsOnRows<'a> {
+    sections: &'a [Section],
+    x: &'a mut [f64],
+    states: &'a mut [f64],
+    width: usize,
+    backward: bool,
+}
+
+impl pulp::WithSimd for SectionsOnRows<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Self {
+            sections,
+            x,
+            states,
+            width,
+            backward,
+        } = self;
+        let rows = x.len() / width;
+        for r in 0..rows {
+            let k = if backward { rows - 1 - r } else { r };
+            let v = &mut x[k * width..(k + 1) * width];
+            for (section, state) in sections.iter().zip(states.chunks_exact_mut(2 * width)) {
+                let [b0, b1, b2] = section.b;
+                let [a1, a2] = section.a;
+                let (s0, s1) = state.split_at_mut(width);
+                for ((v, s0), s1) in v.iter_mut().zip(s0.iter_mut()).zip(s1.iter_mut()) {
+                    let y = b0 * *v + *s0;
+                    *s0 = b1 * *v - a1 * y + *s1;
+                    *s1 = b2 * *v - a2 * y;
+                    *v = y;
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn filtering_columns_side_by_side_equals_filtering_each_alone_to_the_bit() {
+        let filter = ButterworthLowPass::new(8, 40.0, 1000.0).unwrap();
+        let (n, width) = (700, 5);
+        let signal = |k: usize, c: usize| ((k * (c + 3)) as f64 * 0.37).sin() + 0.01 * k as f64;
+        let pad = filter.padding(n);
+        let mut block = vec![0.0; (n + 2 * pad) * width];
+        for k in 0..n {
+            for c in 0..width {
+                block[(pad + k) * width + c] = signal(k, c);
+            }
+        }
+        filter.filtfilt_padded_columns(&mut block, width, pad);
+        for c in 0..width {
+            let alone = filter.filtfilt(&(0..n).map(|k| signal(k, c)).collect::<Vec<_>>());
+            for (k, v) in alone.iter().enumerate() {
+                assert_eq!(
+                    v.to_bits(),
+                    block[(pad + k) * width + c].to_bits(),
+                    "sample {k} of column {c}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn gain_is_one_at_dc_and_half_power_at_cutoff() {

@@ -9,7 +9,6 @@
 //! the rounding of a double), so the core equals, to rounding, filtering the whole signal;
 //! the chunks at the record's ends see the same ends as the whole signal does.
 
-use std::borrow::Cow;
 use std::ops::Range;
 
 use faer::{Mat, MatRef};
@@ -26,20 +25,38 @@ use crate::signal_processing::{Processing, check_processing};
 
 /// The signals of one experiment, ready for the equations: positions (filtered when the
 /// processing filters them), the measured velocities and accelerations where given (filtered
-/// alike), and which samples are kept.
+/// alike), and which samples are kept. The filtered signals are never made whole: each
+/// caller's [`FilteredWindow`] holds them for a stretch of samples around the ones it asks
+/// for, filtered from the raw signals with [`ButterworthLowPass::settling_samples`] of margin
+/// on each side, so they equal, to rounding, the whole signals filtered (and are the same to
+/// the bit when the stretch reaches both ends of the record).
 pub(crate) struct Signals<'a> {
     time: &'a [f64],
     /// The grid period when the samples are treated as uniform (with filtering).
     grid: Option<f64>,
-    q: Cow<'a, [Vec<f64>]>,
-    qd: Option<Cow<'a, [Vec<f64>]>>,
-    qdd: Option<Cow<'a, [Vec<f64>]>>,
+    q: &'a [Vec<f64>],
+    qd: Option<&'a [Vec<f64>]>,
+    qdd: Option<&'a [Vec<f64>]>,
+    /// The position filter, with its settling margin (samples).
+    filter: Option<(ButterworthLowPass, usize)>,
     tau: &'a [Vec<f64>],
     /// The samples (record indices) whose equations are made.
     pub(crate) keep: Range<usize>,
     /// Samples per second.
     pub(crate) rate: f64,
 }
+
+/// The position-filtered `q`, `q̇`, `q̈` (the last two where measured) of the samples `span`,
+/// joint by joint: one caller's stretch of the filtered signals (see [`Signals`]).
+#[derive(Default)]
+pub(crate) struct FilteredWindow {
+    span: Range<usize>,
+    signals: [Vec<Vec<f64>>; 3],
+}
+
+/// A filtered stretch spans at least this many settling margins, so the margins filtered on
+/// both sides add at most a quarter to the filter's work.
+const WINDOW_MARGINS: usize = 8;
 
 impl<'a> Signals<'a> {
     /// Checks `record` against `processing` and prepares its signals: the position filter on
@@ -81,18 +98,14 @@ impl<'a> Signals<'a> {
         }
         let rate = 1.0 / period;
         let filter = match processing.position_filter {
-            Some((order, cutoff)) => Some(ButterworthLowPass::new(order, cutoff, rate)?),
+            Some((order, cutoff)) => {
+                let f = ButterworthLowPass::new(order, cutoff, rate)?;
+                let settle = f.settling_samples();
+                Some((f, settle))
+            }
             None => None,
         };
-        let prepare = |x: &'a [Vec<f64>]| -> Cow<'a, [Vec<f64>]> {
-            match &filter {
-                Some(f) => Cow::Owned(x.iter().map(|c| f.filtfilt(c)).collect()),
-                None => Cow::Borrowed(x),
-            }
-        };
-        let q = prepare(record.q());
-        let qd = record.qd().map(prepare);
-        let qdd = record.qdd().map(prepare);
+        let (q, qd, qdd) = (record.q(), record.qd(), record.qdd());
         let first = usize::from(qd.is_none() || qdd.is_none());
         let derived = record.len() - 2 * first;
         let border = processing.border;
@@ -112,6 +125,7 @@ impl<'a> Signals<'a> {
             q,
             qd,
             qdd,
+            filter,
             tau,
             keep: first + border..first + derived - border,
             rate,
@@ -127,8 +141,14 @@ impl<'a> Signals<'a> {
     }
 
     /// `q`, `q̇`, `q̈` of samples `range` (within [`Self::keep`] or its neighbours used for
-    /// differences), joint by joint, into `out` (resized).
-    pub(crate) fn motion(&self, range: Range<usize>, out: &mut [Vec<Vec<f64>>; 3]) {
+    /// differences), joint by joint, into `out` (resized); `window` holds the filtered
+    /// signals between calls (refilled when `range` leaves it).
+    pub(crate) fn motion(
+        &self,
+        range: Range<usize>,
+        out: &mut [Vec<Vec<f64>>; 3],
+        window: &mut FilteredWindow,
+    ) {
         let dof = self.q.len();
         for signal in out.iter_mut() {
             signal.resize(dof, Vec::new());
@@ -137,6 +157,23 @@ impl<'a> Signals<'a> {
             }
         }
         let differences = self.qd.is_none() || self.qdd.is_none();
+        // Sample k of the signals read is `k - base` of their slices.
+        let (q, qd, qdd, base) = match &self.filter {
+            None => (self.q, self.qd, self.qdd, 0),
+            Some((filter, settle)) => {
+                let need = range.start.saturating_sub(1)..(range.end + 1).min(self.time.len());
+                if need.start < window.span.start || need.end > window.span.end {
+                    self.fill(window, need, filter, *settle);
+                }
+                let [q, qd, qdd] = &window.signals;
+                (
+                    &q[..],
+                    self.qd.map(|_| &qd[..]),
+                    self.qdd.map(|_| &qdd[..]),
+                    window.span.start,
+                )
+            }
+        };
         for k in range {
             // Only with differences is a neighbour needed (and there, k ≥ 1 by `keep`).
             let t = if differences {
@@ -144,23 +181,55 @@ impl<'a> Signals<'a> {
             } else {
                 [0.0; 3]
             };
-            let around = |x: &[f64]| [x[k - 1], x[k], x[k + 1]];
+            let i = k - base;
+            let around = |x: &[f64]| [x[i - 1], x[i], x[i + 1]];
             for j in 0..dof {
-                let q = &self.q[j];
-                let qd = match &self.qd {
-                    Some(v) => v[j][k],
+                let q = &q[j];
+                let qd_j = match qd {
+                    Some(v) => v[j][i],
                     None => central_difference_at(t, around(q)).0,
                 };
-                let qdd = match (&self.qdd, &self.qd) {
-                    (Some(a), _) => a[j][k],
+                let qdd_j = match (qdd, qd) {
+                    (Some(a), _) => a[j][i],
                     (None, Some(v)) => central_difference_at(t, around(&v[j])).0,
                     (None, None) => central_difference_at(t, around(q)).1,
                 };
-                out[0][j].push(q[k]);
-                out[1][j].push(qd);
-                out[2][j].push(qdd);
+                out[0][j].push(q[i]);
+                out[1][j].push(qd_j);
+                out[2][j].push(qdd_j);
             }
         }
+    }
+
+    /// Refills `window` with the filtered signals of at least `need` (and up to
+    /// [`WINDOW_MARGINS`] settling margins beyond its start), each filtered from the raw
+    /// samples `settle` beyond the window on both sides (fewer at the record's ends, which
+    /// the filter's end treatment then sees as the whole signal's filter does).
+    fn fill(
+        &self,
+        window: &mut FilteredWindow,
+        need: Range<usize>,
+        filter: &ButterworthLowPass,
+        settle: usize,
+    ) {
+        let len = self.time.len();
+        let span = need.start..(need.start + need.len().max(WINDOW_MARGINS * settle)).min(len);
+        let source = span.start.saturating_sub(settle)..(span.end + settle).min(len);
+        let core = span.start - source.start..span.end - source.start;
+        let raw = [Some(self.q), self.qd, self.qdd];
+        for (signal, raw) in window.signals.iter_mut().zip(raw) {
+            let Some(raw) = raw else {
+                signal.clear();
+                continue;
+            };
+            signal.resize(raw.len(), Vec::new());
+            for (out, x) in signal.iter_mut().zip(raw) {
+                let filtered = filter.filtfilt(&x[source.clone()]);
+                out.clear();
+                out.extend_from_slice(&filtered[core.clone()]);
+            }
+        }
+        window.span = span;
     }
 
     /// The measured torques, joint by joint (record indices).
@@ -195,10 +264,7 @@ impl Chunking {
                 margin: 0,
             },
             Some(filter) => {
-                // The impulse response falls as ρ^k (ρ the largest pole modulus): below e^-40
-                // after 40 / −ln ρ samples, run forward and backward.
-                let rho = filter.largest_pole_modulus();
-                let margin = (40.0 / -rho.ln()).ceil() as usize + filter.padding(usize::MAX);
+                let margin = filter.settling_samples();
                 // A core of eight margins wastes a fifth of the work on the margins.
                 let core = (8 * margin).max(2048).next_multiple_of(decimator.factor());
                 Self { core, margin }
@@ -304,6 +370,7 @@ struct ChunkLayout<'a> {
 struct ChunkWorker<const N: usize> {
     rows: SampleRows<N>,
     motion: [Vec<Vec<f64>>; 3],
+    window: FilteredWindow,
     block: Vec<f64>,
     out: Vec<Mat<f64>>,
 }
@@ -313,6 +380,7 @@ impl<const N: usize> ChunkWorker<N> {
         Self {
             rows: SampleRows::new(layout),
             motion: [Vec::new(), Vec::new(), Vec::new()],
+            window: FilteredWindow::default(),
             block: Vec::new(),
             out: Vec::new(),
         }
@@ -339,9 +407,10 @@ impl<const N: usize> ChunkWorker<N> {
         let n = built.len();
         let pad = decimator.filter().map_or(0, |f| f.padding(n));
         let width = chunk.width;
-        self.block.clear();
+        // Not cleared: every value of the block is written below (the rows' entries, τ and q̇,
+        // and the padding by the filter's extension), so only a change of size touches it.
         self.block.resize((n + 2 * pad) * width, 0.0);
-        signals.motion(built.clone(), &mut self.motion);
+        signals.motion(built.clone(), &mut self.motion, &mut self.window);
         let motion = Motion {
             q: &self.motion[0],
             qd: &self.motion[1],

@@ -72,6 +72,7 @@ mod memory;
 mod observation;
 mod parameter_layout;
 mod physically_consistent;
+mod prediction;
 mod random;
 mod record;
 mod resampling;
@@ -107,6 +108,7 @@ pub use parameter_layout::{ParameterClass, ParameterLayout};
 pub use physically_consistent::{
     ConsistentEstimate, ConsistentOptions, SolverStatus, physically_consistent_estimate,
 };
+pub use prediction::{JointPrediction, predict_torques};
 pub use random::SplitMix64;
 pub use record::{ClockDeviation, CsvColumns, ExperimentRecord, uniform_time};
 pub use resampling::{ClockHandling, ClockReport, ResampleOptions};

@@ -10,7 +10,7 @@ use faer::{Col, Mat};
 use zerog_dynamics::Model;
 
 use crate::decimation::Decimator;
-use crate::equation_stream::Signals;
+use crate::equation_stream::{FilteredWindow, Signals};
 use crate::error::{IdentifyError, require};
 use crate::observation::{Motion, observation_matrix, thread_count};
 use crate::parameter_layout::ParameterLayout;
@@ -181,7 +181,7 @@ pub fn process_experiment<const N: usize>(
     let rate = signals.rate;
     let keep = signals.keep.clone();
     let mut motion = [Vec::new(), Vec::new(), Vec::new()];
-    signals.motion(keep.clone(), &mut motion);
+    signals.motion(keep.clone(), &mut motion, &mut FilteredWindow::default());
     let [q, qd, qdd] = motion;
     let tau: Vec<Vec<f64>> = signals
         .tau()

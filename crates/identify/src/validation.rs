@@ -10,6 +10,7 @@ use crate::data_checks::{IdentifyLimits, IdentifyWarning, check_validation};
 use crate::equation_stream::{ChunkSink, Signals, stream_equations};
 use crate::error::IdentifyError;
 use crate::parameter_layout::ParameterLayout;
+use crate::prediction::predicted_torque;
 use crate::random::SplitMix64;
 use crate::record::ExperimentRecord;
 use crate::signal_processing::{IdentificationData, Processing};
@@ -182,11 +183,7 @@ impl ChunkSink for ErrorSums<'_> {
         let x = &self.x[joint];
         let tau = equations.col(x.len());
         for i in 0..equations.nrows() {
-            let predicted: f64 = x
-                .iter()
-                .enumerate()
-                .map(|(c, v)| equations[(i, c)] * v)
-                .sum();
+            let predicted = predicted_torque(equations, i, x);
             self.e2[joint] += (tau[i] - predicted).powi(2);
             self.t2[joint] += tau[i].powi(2);
         }

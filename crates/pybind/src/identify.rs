@@ -16,7 +16,7 @@ use zerog_identify::{
     ExcitationLimits, ExcitationOptions, ExperimentRecord, Identification, IdentificationOptions,
     IdentifyError as RustIdentifyError, IdentifyLimits, IdentifyWarning, LeastSquaresEstimate,
     ParameterLayout, Processing, SolverStatus, SplitMix64, design_excitation_with_progress,
-    physical_consistency, physically_consistent_estimate, process_experiment,
+    physical_consistency, physically_consistent_estimate, predict_torques,
     random_feasible_coefficients, structural_base_parameters, validate_experiments,
 };
 
@@ -729,11 +729,14 @@ impl PyIdentification {
     }
 
     /// `experiment` processed like the identification experiment.
-    fn process(
+    /// Per joint, the processed measured torques of `experiment` and those `x` predicts,
+    /// streamed (no `W` in memory).
+    fn predicted(
         &self,
         py: Python<'_>,
         experiment: &PyExperiment,
-    ) -> PyResult<zerog_identify::IdentificationData> {
+        x: &[f64],
+    ) -> PyResult<Vec<zerog_identify::JointPrediction>> {
         let dof = self.model.dof();
         if experiment.record.dof() != dof {
             return Err(PyValueError::new_err(format!(
@@ -743,7 +746,7 @@ impl PyIdentification {
         }
         let (model, layout, processing) = (&*self.model, &self.layout, &self.processing);
         let record = &experiment.record;
-        py.detach(|| with_compiled!(model, m => process_experiment(m, layout, record, processing)))
+        py.detach(|| with_compiled!(model, m => predict_torques(m, layout, record, processing, x)))
             .map_err(identify_error)
     }
 }
@@ -996,19 +999,13 @@ impl PyIdentification {
     ) -> PyResult<Vec<TorquePair<'py>>> {
         guard(|| {
             let x = self.full_vector(parameters)?;
-            let data = self.process(py, &experiment)?;
-            Ok(data
-                .joint_rows
-                .iter()
-                .map(|rows| {
-                    let measured: Vec<f64> = rows.clone().map(|i| data.tau[i]).collect();
-                    let predicted: Vec<f64> = rows
-                        .clone()
-                        .map(|i| (0..x.len()).map(|c| data.w[(i, c)] * x[c]).sum())
-                        .collect();
+            Ok(self
+                .predicted(py, &experiment, &x)?
+                .into_iter()
+                .map(|joint| {
                     (
-                        PyArray1::from_vec(py, measured),
-                        PyArray1::from_vec(py, predicted),
+                        PyArray1::from_vec(py, joint.measured),
+                        PyArray1::from_vec(py, joint.predicted),
                     )
                 })
                 .collect())
