@@ -273,10 +273,19 @@ class Plant:
         spec.option.timestep = self.config.timestep
         spec.option.gravity = [0.0, 0.0, -9.81] if self.config.gravity else [0.0, 0.0, 0.0]
         # RK4 would cost four model evaluations per step; semi-implicit Euler at 1 ms is what
-        # MuJoCo's users run arms with, and "implicitfast" keeps the damping stable.
-        spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        # MuJoCo's users run arms with. MuJoCo's Euler integrates joint damping implicitly
+        # (its "eulerdamp", on by default), which keeps the damping stable; "implicitfast"
+        # adds the derivatives of velocity-dependent actuator forces, and these torque
+        # motors have none, so it would compute the same step (bit for bit, checked by
+        # tests/python/test_mujoco_plant_options.py) at the cost of the derivatives.
+        spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
+        disable = mujoco.mjtDisableBit
         # No joint limits or contacts may act: the controllers are compared on free motion.
-        spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT) | int(mujoco.mjtDisableBit.mjDSBL_LIMIT)
+        spec.option.disableflags |= int(disable.mjDSBL_CONTACT) | int(disable.mjDSBL_LIMIT)
+        # MuJoCo's constraint islands are sets of kinematic trees; the arm is one tree, so
+        # always one island: the discovery finds nothing to split, and without it the solver
+        # does the same work (the same records, checked by the same test).
+        spec.option.disableflags |= int(disable.mjDSBL_ISLAND)
         for i, name in enumerate(self.joint_names):
             joint = spec.joint(name)
             # MuJoCo 3.3+ has polynomial damping: [linear, quadratic, cubic].

@@ -219,9 +219,26 @@ impl<T: Real, const N: usize> ControlLaw<T, N> for CascadeLaw<T, N> {
         qd: &SVector<T, N>,
         period: T,
     ) -> SVector<T, N> {
+        self.torque_with_parts(model, desired, q, qd, period).0
+    }
+
+    #[inline(always)]
+    fn torque_with_parts(
+        &mut self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        period: T,
+    ) -> (SVector<T, N>, TorqueParts<T, N>) {
         let error = TrackingError::new(desired, q, qd);
         let velocity_reference = self.outer.velocity_reference(&error, &desired.qd);
-        model.feedforward(desired) + self.inner.torque(&velocity_reference, qd, period)
+        let parts = TorqueParts {
+            feedforward: model.feedforward(desired),
+            feedback: self.inner.torque(&velocity_reference, qd, period),
+            switching: SVector::zeros(),
+        };
+        (parts.feedforward + parts.feedback, parts)
     }
 
     /// The inner loop's part is read from its filter, which the last `torque` call left at

@@ -106,11 +106,35 @@ impl<T: Real, const N: usize> ControlLaw<T, N> for ComputedTorqueLaw<T, N> {
         qd: &SVector<T, N>,
     ) -> TorqueParts<T, N> {
         let (torque, acceleration) = self.torque_and_feedback_acceleration(model, desired, q, qd);
-        let feedback = model.inertia_torque(q, &acceleration);
-        TorqueParts {
-            feedforward: torque - feedback,
-            feedback,
-            switching: SVector::zeros(),
-        }
+        split(model, q, &torque, &acceleration)
+    }
+
+    fn torque_with_parts(
+        &mut self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        _period: T,
+    ) -> (SVector<T, N>, TorqueParts<T, N>) {
+        let (torque, acceleration) = self.torque_and_feedback_acceleration(model, desired, q, qd);
+        (torque, split(model, q, &torque, &acceleration))
+    }
+}
+
+/// The parts of computed torque's `torque` at `q` whose feedback acceleration was
+/// `acceleration`: the feedback `M̂(q) acceleration`, the feedforward the rest.
+#[inline(always)]
+fn split<T: Real, const N: usize>(
+    model: &mut ModelFeedforward<T, N>,
+    q: &SVector<T, N>,
+    torque: &SVector<T, N>,
+    acceleration: &SVector<T, N>,
+) -> TorqueParts<T, N> {
+    let feedback = model.inertia_torque(q, acceleration);
+    TorqueParts {
+        feedforward: torque - feedback,
+        feedback,
+        switching: SVector::zeros(),
     }
 }

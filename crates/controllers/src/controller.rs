@@ -38,6 +38,24 @@ pub trait ControlLaw<T: Real, const N: usize> {
         qd: &SVector<T, N>,
     ) -> TorqueParts<T, N>;
 
+    /// [`torque`](Self::torque) and the [`parts`](Self::parts) it is made of, from one
+    /// evaluation where the law computes its parts on the way to its torque: the same torque
+    /// bit for bit, and the parts `parts` would then return. For a servo loop that logs every
+    /// step's parts (the bench's native loop), where a second evaluation would double the
+    /// law's cost. The default evaluates twice.
+    #[inline(always)]
+    fn torque_with_parts(
+        &mut self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        period: T,
+    ) -> (SVector<T, N>, TorqueParts<T, N>) {
+        let torque = self.torque(model, desired, q, qd, period);
+        (torque, self.parts(model, desired, q, qd))
+    }
+
     /// Forgets internal state (filters), as after construction.
     fn reset(&mut self) {}
 }
@@ -111,33 +129,63 @@ where
     /// finite input (the tests check callgrind instruction counts); a faulted step is cheaper.
     #[inline]
     pub fn step(&mut self, period: T, q: &SVector<T, N>, qd: &SVector<T, N>) -> Command<T, N> {
-        let (torque, status) = self.step_inner(period, q, qd);
+        let (torque, status, ()) = self.step_inner(period, q, qd, |law, model, desired, period| {
+            (law.torque(model, desired, q, qd, period), ())
+        });
         Command { torque, status }
     }
 
-    #[inline(always)]
-    fn step_inner(
+    /// [`step`](Self::step) that also returns what [`last_parts`](Self::last_parts) would
+    /// return after it, without evaluating the law a second time where the law computes its
+    /// parts in its step ([`ControlLaw::torque_with_parts`]): for a loop that logs the parts
+    /// of every step. The command is `step`'s, bit for bit.
+    #[inline]
+    pub fn step_with_parts(
         &mut self,
         period: T,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
-    ) -> (SVector<T, N>, Status) {
+    ) -> (Command<T, N>, Option<TorqueParts<T, N>>) {
+        let (torque, status, parts) =
+            self.step_inner(period, q, qd, |law, model, desired, period| {
+                let (torque, parts) = law.torque_with_parts(model, desired, q, qd, period);
+                (torque, Some(parts))
+            });
+        (Command { torque, status }, parts)
+    }
+
+    /// The servo step around the law's evaluation `law` (given the law, the model workspace,
+    /// the reference sample and the period), which returns the torque and `P`, returned as
+    /// the third element: `P::default()` when the law did not run or its torque faulted.
+    #[inline(always)]
+    fn step_inner<P: Default>(
+        &mut self,
+        period: T,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        law: impl FnOnce(
+            &mut L,
+            &mut ModelFeedforward<T, N>,
+            &ReferenceSample<T, N>,
+            T,
+        ) -> (SVector<T, N>, P),
+    ) -> (SVector<T, N>, Status, P) {
+        let with_default = |(torque, status)| (torque, status, P::default());
         if self.safety.fault().is_some() {
-            return self.safety.faulted();
+            return with_default(self.safety.faulted());
         }
         if let Some(fault) = measurement_fault(period, q, qd) {
-            return self.safety.trip(fault);
+            return with_default(self.safety.trip(fault));
         }
         let t = self.clock.tick(period);
         self.desired = self.reference.sample(t);
         self.measured = [*q, *qd];
-        let torque = self
-            .law
-            .torque(&mut self.model, &self.desired, q, qd, period);
+        let (torque, extra) = law(&mut self.law, &mut self.model, &self.desired, period);
         if let Some(joint) = non_finite(&torque).first() {
-            return self.safety.trip(Fault::NonFiniteTorque { joint });
+            return with_default(self.safety.trip(Fault::NonFiniteTorque { joint }));
         }
-        self.safety.limit(&torque, period)
+        let (torque, status) = self.safety.limit(&torque, period);
+        (torque, status, extra)
     }
 
     /// Clears a latched fault, the law's filters and the rate limiter's memory. The clock

@@ -51,6 +51,19 @@ impl<T: Real, const N: usize> ControlLaw<T, N> for PdPlusLaw<T, N> {
     }
 
     #[inline(always)]
+    fn torque_with_parts(
+        &mut self,
+        model: &mut ModelFeedforward<T, N>,
+        desired: &ReferenceSample<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        _period: T,
+    ) -> (SVector<T, N>, TorqueParts<T, N>) {
+        let parts = self.parts(model, desired, q, qd);
+        (parts.feedforward + parts.feedback, parts)
+    }
+
+    #[inline(always)]
     fn parts(
         &self,
         model: &mut ModelFeedforward<T, N>,

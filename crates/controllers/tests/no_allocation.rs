@@ -1,6 +1,6 @@
 //! No step allocates: a counting global allocator around every controller's step (healthy,
-//! saturated, rate-limited, faulted, after reset), its `last_parts` and the reference samplers, with a positive
-//! control that the counter sees an allocation. Counting is per thread, so the test harness's
+//! saturated, rate-limited, faulted, after reset), its `last_parts`, `step_with_parts` and the
+//! reference samplers, with a positive control that the counter sees an allocation. Counting is per thread, so the test harness's
 //! own threads cannot disturb it.
 
 use zerog_controllers::*;
@@ -22,6 +22,7 @@ fn exercise<R: Reference<f64, 6>, L: ControlLaw<f64, 6>>(mut c: Controller<f64, 
             let qd = V6::repeat(0.2 * x.cos());
             std::hint::black_box(c.step(1e-3, &q, &qd));
             std::hint::black_box(c.last_parts());
+            std::hint::black_box(c.step_with_parts(1e-3, &q, &qd));
         }
         let mut q = V6::zeros();
         q[3] = f64::NAN;

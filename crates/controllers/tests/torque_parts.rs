@@ -273,3 +273,55 @@ fn no_parts_before_a_step_while_faulted_and_after_reset() {
     let torque = c.step(1e-3, &q, &qd).torque;
     assert_eq!(c.last_parts().map(|p| p.total()), Some(torque));
 }
+
+/// `step_with_parts` against `step` then `last_parts` on a twin controller: the same command
+/// and status bit for bit, the same parts, `None` exactly where `last_parts` is `None` (a
+/// faulted step, the latched fault), and after a reset the same again; with a torque limit
+/// that clips, so the saturated path is covered.
+fn check_step_with_parts<L: ControlLaw<f64, 6> + Clone>(law: L) {
+    let limits = SafetyConfig::with_torque_limit(V6::from([3e3, 5e3, 2e3, 100.0, 60.0, 20.0]));
+    for mode in [GravityMode::Ground, GravityMode::Space] {
+        let reference = trajectory();
+        let mut twin =
+            Controller::new(&model_with_drives(), mode, reference, law.clone(), &limits).unwrap();
+        let mut c =
+            Controller::new(&model_with_drives(), mode, reference, law.clone(), &limits).unwrap();
+        let mut saturated_steps = 0;
+        for k in 0..60 {
+            let (q, qd, command) = step_at(&mut twin, k);
+            c.set_time(k as f64 * 1e-3).unwrap();
+            let (with_parts, parts) = c.step_with_parts(1e-3, &q, &qd);
+            assert_eq!(with_parts, command, "{mode:?} step {k}");
+            assert_eq!(parts, twin.last_parts(), "{mode:?} step {k}");
+            assert!(parts.is_some(), "{mode:?} step {k}: the law ran");
+            saturated_steps += usize::from(!command.status.saturated.is_empty());
+        }
+        assert!(saturated_steps > 0, "{mode:?}: the limit clipped no step");
+        let (q, qd, _) = step_at(&mut twin, 60);
+        c.set_time(60e-3).unwrap();
+        let nan = V6::repeat(f64::NAN);
+        for (q, qd, what) in [(q, nan, "faulted"), (q, qd, "latched")] {
+            let command = twin.step(1e-3, &q, &qd);
+            assert_eq!(c.step_with_parts(1e-3, &q, &qd), (command, None), "{what}");
+        }
+        twin.reset();
+        c.reset();
+        let command = twin.step(1e-3, &q, &qd);
+        assert_eq!(
+            c.step_with_parts(1e-3, &q, &qd),
+            (command, twin.last_parts()),
+            "after reset"
+        );
+        assert!(twin.last_parts().is_some());
+    }
+}
+
+#[test]
+fn step_with_parts_is_step_then_last_parts_for_every_law() {
+    check_step_with_parts(PdPlusLaw::new(pd()).unwrap());
+    check_step_with_parts(VariableStructureLaw::new(pd(), switching(0.0)).unwrap());
+    check_step_with_parts(VariableStructureLaw::new(pd(), switching(0.2)).unwrap());
+    check_step_with_parts(cascade(VelocityFeedforward::Desired));
+    check_step_with_parts(cascade(VelocityFeedforward::Off));
+    check_step_with_parts(computed_torque());
+}
