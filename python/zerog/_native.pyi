@@ -22,7 +22,7 @@ __all__ = [
     "write_csv", "write_record", "__version__",
     "DEFAULT_ROBOT_URDF", "DEFAULT_ROBOT_DRIVES", "ConsistentEstimate", "Estimate", "ExcitationDesign", "Experiment", "Drives", "ClockReport",
     "Identification", "IdentifyError", "IdentifyWarning", "PredictionErrors", "design_excitation", "identify",
-    "physical_consistency", "excitation_limits",
+    "physical_consistency", "excitation_limits", "mj_step_controls",
 ]
 
 __version__: str
@@ -626,3 +626,7 @@ class ServoLoop:
     def dof(self) -> int: ...
     @property
     def samples(self) -> int: ...
+
+def mj_step_controls(
+    model: Any, data: Any, library: str, mujoco_version: int, controls: _Array, watched_warnings: Sequence[int]
+) -> int: ...

@@ -285,3 +285,27 @@ def test_bad_input_is_refused_before_the_run():
             plant.torque_limit, 0.0, 0.0, 1.0, np.zeros(6), np.zeros(6), np.zeros(6), np.zeros((2, 6)), 0, None, [],
         )
     del other
+
+
+def test_mj_step_controls_replays_a_run_s_motion():
+    """The benchmark's ceiling (tools/bench/closed_loop_speed.py) is the run's own motion:
+    replaying the applied torques from the run's start reaches the run's end state exactly;
+    controls of the wrong shape, bad warning indices and a model without actuators are refused."""
+    plant, controller, ref = setup(PlantConfig())
+    start = (plant.data.qpos.copy(), plant.data.qvel.copy())
+    run = run_closed_loop(plant, controller, ref, 0.3, RunMetadata.for_model(plant.truth), loop="native")
+    end = (plant.data.qpos.copy(), plant.data.qvel.copy())
+    data = mujoco.MjData(plant.model)
+    data.qpos[:], data.qvel[:] = start
+    mujoco.mj_forward(plant.model, data)
+    lib, version = native_loop.mujoco_library(), mujoco.mj_version()
+    done = zerog._native.mj_step_controls(plant.model, data, lib, version, run.applied, [])
+    assert done == len(run.applied) == 300
+    assert np.array_equal(data.qpos, end[0]) and np.array_equal(data.qvel, end[1])
+    with pytest.raises(ValueError, match=r"controls: expected shape \(n, 6\)"):
+        zerog._native.mj_step_controls(plant.model, data, lib, version, run.applied[:, :5], [])
+    with pytest.raises(ValueError, match="watched_warnings"):
+        zerog._native.mj_step_controls(plant.model, data, lib, version, run.applied, [10**6])
+    bare = mujoco.MjModel.from_xml_string("<mujoco><worldbody><body><joint/><geom size='.1'/></body></worldbody></mujoco>")
+    with pytest.raises(ValueError, match="data.ctrl|at least one actuator"):
+        zerog._native.mj_step_controls(bare, mujoco.MjData(bare), lib, version, np.zeros((3, 0)), [])

@@ -129,8 +129,8 @@ where
     /// finite input (the tests check callgrind instruction counts); a faulted step is cheaper.
     #[inline]
     pub fn step(&mut self, period: T, q: &SVector<T, N>, qd: &SVector<T, N>) -> Command<T, N> {
-        let (torque, status, ()) = self.step_inner(period, q, qd, |law, model, desired, period| {
-            (law.torque(model, desired, q, qd, period), ())
+        let (torque, status) = self.step_inner(period, q, qd, |law, model, desired, period| {
+            law.torque(model, desired, q, qd, period)
         });
         Command { torque, status }
     }
@@ -146,19 +146,25 @@ where
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
     ) -> (Command<T, N>, Option<TorqueParts<T, N>>) {
-        let (torque, status, parts) =
-            self.step_inner(period, q, qd, |law, model, desired, period| {
-                let (torque, parts) = law.torque_with_parts(model, desired, q, qd, period);
-                (torque, Some(parts))
-            });
+        let mut parts = None;
+        let (torque, status) = self.step_inner(period, q, qd, |law, model, desired, period| {
+            let (torque, p) = law.torque_with_parts(model, desired, q, qd, period);
+            parts = Some(p);
+            torque
+        });
+        // As `last_parts`: none once a fault is latched, also when the law's own torque
+        // tripped it.
+        if status.fault.is_some() {
+            parts = None;
+        }
         (Command { torque, status }, parts)
     }
 
-    /// The servo step around the law's evaluation `law` (given the law, the model workspace,
-    /// the reference sample and the period), which returns the torque and `P`, returned as
-    /// the third element: `P::default()` when the law did not run or its torque faulted.
+    /// The servo step around `law`, the law's evaluation (given the law, the model workspace,
+    /// the reference sample and the period): called only when the measurements are healthy
+    /// and no fault is latched.
     #[inline(always)]
-    fn step_inner<P: Default>(
+    fn step_inner(
         &mut self,
         period: T,
         q: &SVector<T, N>,
@@ -168,24 +174,22 @@ where
             &mut ModelFeedforward<T, N>,
             &ReferenceSample<T, N>,
             T,
-        ) -> (SVector<T, N>, P),
-    ) -> (SVector<T, N>, Status, P) {
-        let with_default = |(torque, status)| (torque, status, P::default());
+        ) -> SVector<T, N>,
+    ) -> (SVector<T, N>, Status) {
         if self.safety.fault().is_some() {
-            return with_default(self.safety.faulted());
+            return self.safety.faulted();
         }
         if let Some(fault) = measurement_fault(period, q, qd) {
-            return with_default(self.safety.trip(fault));
+            return self.safety.trip(fault);
         }
         let t = self.clock.tick(period);
         self.desired = self.reference.sample(t);
         self.measured = [*q, *qd];
-        let (torque, extra) = law(&mut self.law, &mut self.model, &self.desired, period);
+        let torque = law(&mut self.law, &mut self.model, &self.desired, period);
         if let Some(joint) = non_finite(&torque).first() {
-            return with_default(self.safety.trip(Fault::NonFiniteTorque { joint }));
+            return self.safety.trip(Fault::NonFiniteTorque { joint });
         }
-        let (torque, status) = self.safety.limit(&torque, period);
-        (torque, status, extra)
+        self.safety.limit(&torque, period)
     }
 
     /// Clears a latched fault, the law's filters and the rate limiter's memory. The clock

@@ -90,6 +90,20 @@ macro_rules! any_law {
                 }
             }
 
+            #[inline]
+            fn torque_with_parts(
+                &mut self,
+                model: &mut ModelFeedforward<f64, N>,
+                desired: &ReferenceSample<f64, N>,
+                q: &SVector<f64, N>,
+                qd: &SVector<f64, N>,
+                period: f64,
+            ) -> (SVector<f64, N>, TorqueParts<f64, N>) {
+                match self {
+                    $(AnyLaw::$variant(l) => l.torque_with_parts(model, desired, q, qd, period),)+
+                }
+            }
+
             fn reset(&mut self) {
                 match self {
                     $(AnyLaw::$variant(l) => l.reset(),)+
@@ -166,6 +180,17 @@ trait AnyController: Send + Sync {
     /// `[feedforward, feedback, switching]` of the last step, concatenated; `None` when the
     /// law did not run (no step yet, or faulted).
     fn last_parts(&mut self) -> Option<Vec<f64>>;
+    /// `step`, and `[feedforward, feedback, switching]` of it written into `parts` (`3 N`
+    /// long, left as it is when the law did not run: then `false`), from the step's own
+    /// evaluation of the law.
+    fn step_with_parts(
+        &mut self,
+        period: f64,
+        q: &[f64],
+        qd: &[f64],
+        out: &mut [f64],
+        parts: &mut [f64],
+    ) -> (Status, bool);
 }
 
 impl<const N: usize> AnyController for Controller<f64, N, AnyReference<N>, AnyLaw<N>> {
@@ -200,6 +225,31 @@ impl<const N: usize> AnyController for Controller<f64, N, AnyReference<N>, AnyLa
 
     fn last_torque(&self) -> Vec<f64> {
         Controller::last_torque(self).as_slice().to_vec()
+    }
+
+    fn step_with_parts(
+        &mut self,
+        period: f64,
+        q: &[f64],
+        qd: &[f64],
+        out: &mut [f64],
+        parts: &mut [f64],
+    ) -> (Status, bool) {
+        let (command, p) = Controller::step_with_parts(
+            self,
+            period,
+            &SVector::from_column_slice(q),
+            &SVector::from_column_slice(qd),
+        );
+        out.copy_from_slice(command.torque.as_slice());
+        if let Some(p) = &p {
+            let (feedforward, rest) = parts.split_at_mut(N);
+            let (feedback, switching) = rest.split_at_mut(N);
+            feedforward.copy_from_slice(p.feedforward.as_slice());
+            feedback.copy_from_slice(p.feedback.as_slice());
+            switching.copy_from_slice(p.switching.as_slice());
+        }
+        (command.status, p.is_some())
     }
 
     fn last_parts(&mut self) -> Option<Vec<f64>> {
@@ -424,17 +474,22 @@ impl PyStatus {
 
 impl PyController {
     /// `step` for the native closed loop (crate::servo_loop): the step at time `t` on
-    /// measurements of length `dof` the caller has taken, the status kept as `step` keeps it.
-    pub(crate) fn step_at(&mut self, t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) -> Status {
+    /// measurements of length `dof` the caller has taken, the status kept as `step` keeps it;
+    /// the step's `[feedforward, feedback, switching]` written into `parts` (`3 dof` long)
+    /// from the step's own evaluation of the law (no second one, no allocation), and whether
+    /// the law ran (if not, `parts` is left as it is).
+    pub(crate) fn step_at_with_parts(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        out: &mut [f64],
+        parts: &mut [f64],
+    ) -> (Status, bool) {
         let period = self.period_to(t);
-        self.status = self.inner.step(period, q, qd, out);
-        self.status
-    }
-
-    /// `last_parts` for the native closed loop: `[feedforward, feedback, switching]`
-    /// concatenated, `None` when the law did not run.
-    pub(crate) fn parts_of_last_step(&mut self) -> Option<Vec<f64>> {
-        self.inner.last_parts()
+        let (status, ran) = self.inner.step_with_parts(period, q, qd, out, parts);
+        self.status = status;
+        (status, ran)
     }
 
     /// The number of joints.

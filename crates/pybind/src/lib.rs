@@ -50,6 +50,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::PyComputedTorque>()?;
     #[cfg(unix)]
     m.add_class::<servo_loop::PyServoLoop>()?;
+    #[cfg(unix)]
+    m.add_function(wrap_pyfunction!(servo_loop::mj_step_controls, m)?)?;
     m.add_class::<identify::PyExperiment>()?;
     m.add_class::<experiment_inputs::PyDrives>()?;
     m.add_class::<experiment_inputs::PyClockReport>()?;

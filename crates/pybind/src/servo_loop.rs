@@ -551,6 +551,7 @@ impl PyServoLoop {
     fn advance(&mut self, controller: &mut PyController, steps: usize) {
         let dof = self.dof;
         let mut tau = vec![0.0; dof];
+        let mut parts = vec![0.0; 3 * dof];
         let end = self.samples.min(self.next.saturating_add(steps));
         while self.next < end && self.stopped.is_none() {
             let k = self.next;
@@ -559,16 +560,16 @@ impl PyServoLoop {
             self.rows.q.extend_from_slice(&m.q);
             self.rows.qd.extend_from_slice(&m.qd);
             let before = Instant::now();
-            let status = controller.step_at(t, &m.q, &m.qd, &mut tau);
+            let (status, ran) = controller.step_at_with_parts(t, &m.q, &m.qd, &mut tau, &mut parts);
             self.rows.step_seconds.push(before.elapsed().as_secs_f64());
             self.rows.command.extend_from_slice(&tau);
-            match controller.parts_of_last_step() {
-                Some(p) => {
-                    self.rows.feedforward.extend_from_slice(&p[..dof]);
-                    self.rows.feedback.extend_from_slice(&p[dof..2 * dof]);
-                    self.rows.switching.extend_from_slice(&p[2 * dof..]);
+            match ran {
+                true => {
+                    self.rows.feedforward.extend_from_slice(&parts[..dof]);
+                    self.rows.feedback.extend_from_slice(&parts[dof..2 * dof]);
+                    self.rows.switching.extend_from_slice(&parts[2 * dof..]);
                 }
-                None => {
+                false => {
                     for part in [
                         &mut self.rows.feedforward,
                         &mut self.rows.feedback,
@@ -662,6 +663,57 @@ impl PyServoLoop {
         }
         None
     }
+}
+
+/// MuJoCo's `mj_step` on `model`/`data` once per row of `controls` (`(steps, nu)`, written
+/// into `data.ctrl` before its step), in native code, as [`PyServoLoop`] calls it: the
+/// native loop's ceiling on a run's own motion, for `tools/bench/closed_loop_speed.py` (the
+/// solver's work depends on the motion, so `mj_step(nstep=N)` at rest is not that ceiling).
+/// `library` and `mujoco_version` as for `ServoLoop`. Stops at a bad plant state (a warning
+/// of `watched_warnings` counted up); returns the steps run.
+#[pyfunction]
+#[pyo3(signature = (model, data, library, mujoco_version, controls, watched_warnings))]
+pub fn mj_step_controls(
+    model: &Bound<'_, PyAny>,
+    data: &Bound<'_, PyAny>,
+    library: &str,
+    mujoco_version: i32,
+    controls: &Bound<'_, PyAny>,
+    watched_warnings: Vec<usize>,
+) -> PyResult<usize> {
+    let mj = MujocoArrays::of(model, data)?;
+    let nu = mj.ctrl_len;
+    if nu == 0 {
+        return Err(PyValueError::new_err(
+            "model: expected at least one actuator, it has none",
+        ));
+    }
+    let (controls, steps) = matrix(controls, "controls", nu)?;
+    if let Some(&bad) = watched_warnings.iter().find(|&&i| i >= mj.warnings_len) {
+        return Err(PyValueError::new_err(format!(
+            "watched_warnings: {bad} is outside data.warning (length {})",
+            mj.warnings_len
+        )));
+    }
+    let watched: Vec<(usize, i32)> = watched_warnings
+        .iter()
+        .map(|&i| (i, mj.warning_count(i)))
+        .collect();
+    let library = Library::open(library, mujoco_version)?;
+    for (k, row) in controls.chunks_exact(nu).enumerate() {
+        // SAFETY: MuJoCo's ctrl of nu elements, alive while `mj` holds its MjData.
+        let ctrl = unsafe { std::slice::from_raw_parts_mut(mj.ctrl as *mut f64, nu) };
+        ctrl.copy_from_slice(row);
+        // SAFETY: the mjModel/mjData of live MuJoCo objects of the library's version.
+        unsafe { (library.step)(mj.model as *const c_void, mj.data as *mut c_void) };
+        if watched
+            .iter()
+            .any(|&(i, count)| mj.warning_count(i) != count)
+        {
+            return Ok(k + 1);
+        }
+    }
+    Ok(steps)
 }
 
 /// numpy's `minimum`: NaN if either is NaN (`f64::min` would drop it).
