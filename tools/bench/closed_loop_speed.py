@@ -96,9 +96,9 @@ def main():
     at_rest = np.median([mj_step_alone(plant, steps) for _ in range(a.repeat)], axis=0)
 
     def line(label, v):
-        print(f"{label:<40}" + "".join(f"{c * 1e6:>12.2f} {dt / c:>7.0f}x  " for c in v))
+        print(f"{label:<46}" + "".join(f"{c * 1e6:>12.2f} {dt / c:>7.0f}x  " for c in v))
 
-    print(f"{'per step [us], real-time factor':<40} {'wall clock':>22} {'CPU time':>22}")
+    print(f"{'per step [us], real-time factor':<46} {'wall clock':>22} {'CPU time':>22}")
     line("mj_step alone, arm at rest", at_rest)
     for name in CONTROLLERS:
         runs = [run_once(plant, name, ref, a.duration, "native") for _ in range(a.repeat)]
@@ -111,7 +111,7 @@ def main():
         line(f"{name}, native loop", native)
         line(f"{name}, python loop", python)
         part = native - ceiling
-        print(f"{'  native part beside mj_step':<40}" + "".join(f"{c * 1e6:>12.2f}           " for c in part))
+        print(f"{'  native part beside mj_step':<46}" + "".join(f"{c * 1e6:>12.2f}           " for c in part))
     print("load average at end: " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
 
 if __name__ == "__main__":
