@@ -17,7 +17,9 @@
 //! (torque saturation, optional torque-rate limit, latched faults with a configurable
 //! [`FaultTorque`]). References: [`FourierTrajectory`] (eq. 10, corrected), [`QuinticMove`],
 //! [`Hold`]. For logs, [`Controller::last_parts`] splits the last step's torque into its
-//! [`TorqueParts`] (feedforward, feedback, switching), recomputed off the servo path.
+//! [`TorqueParts`] (feedforward, feedback, switching), recomputed off the servo path; a loop
+//! that logs every step's parts uses [`Controller::step_with_parts`] instead, which takes
+//! them from the step's own evaluation of the law.
 //!
 //! ## Gains for the default robot (KUKA KR210)
 //!
