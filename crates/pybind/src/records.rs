@@ -490,7 +490,9 @@ pub fn read_record<'py>(
     })
 }
 
-/// Writes a record dict to an MCAP file.
+/// Writes a record dict to an MCAP file. The record is copied out of its arrays with the GIL
+/// held, then encoded and written without it, so other Python threads (the next closed-loop
+/// run, say) go on while the file is written.
 #[pyfunction]
 #[pyo3(signature = (path, record, *, flush_interval=1.0, compress=true))]
 pub fn write_record(
@@ -499,14 +501,17 @@ pub fn write_record(
     flush_interval: f64,
     compress: bool,
 ) -> PyResult<()> {
+    let py = path.py();
     guard(|| {
         let path = record_path(path)?;
         let record = record_from_dict(record)?;
         let options = writer_options(flush_interval, compress)?;
-        record
-            .validate()
-            .and_then(|_| zerog_record::write_record(&path, &record, &options))
-            .map_err(record_error)
+        py.detach(|| {
+            record
+                .validate()
+                .and_then(|_| zerog_record::write_record(&path, &record, &options))
+        })
+        .map_err(record_error)
     })
 }
 

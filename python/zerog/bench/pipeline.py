@@ -39,11 +39,12 @@ from .._native import (
     physical_consistency,
 )
 from ..mujoco import Payload, Plant, PlantConfig
-from ..records import RunMetadata, write_record
+from ..records import RunMetadata
 from .closed_loop import LOOPS, Loop, Run, run_closed_loop
 from .gains import CONTROLLERS, TITLES, DesignRule, design_gains, joint_inertia, read_gains_file, switching_gain
 from .metrics import TrackingMetrics, tracking_metrics
 from .memory import available_bytes, run_bytes
+from .record_writes import RecordWrites
 from .report_folder import ReportFolder, claim
 from .text_file import read_text_file, user_path
 from .trajectories import random_trajectory
@@ -415,8 +416,9 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
     timings["excitation runs"] = clock() - start
     excitation_path = records / "excitation.mcap"
     validation_path = records / "validation.mcap"
-    write_record(excitation_path, excitation_run.to_record())
-    write_record(validation_path, validation_run.to_record())
+    with RecordWrites() as writes:
+        writes.submit(excitation_path, excitation_run.to_record())
+        writes.submit(validation_path, validation_run.to_record())
     progress(
         f"      excitation and held-out runs: {excitation_run.time[-1] + 0.001:.1f} s + "
         f"{validation_run.time[-1] + 0.001:.1f} s simulated at {excitation_run.real_time_factor:.0f}x real time"
@@ -465,24 +467,26 @@ def run_bench(prepared: Prepared, progress: Callable[[str], None] = print) -> Be
     runs: List[ControllerRun] = []
     total = len(o.controllers) * len(o.modes)
     start = clock()
-    for name in o.controllers:
-        for mode in o.modes:
-            plant = ground if mode == "ground" else space
-            progress(f"[3/5] {len(runs) + 1}/{total}: {TITLES[name]} in {mode} mode, {o.duration:g} s")
-            controller = _controller(name, identified, reference, gains[name], mode, limit)
-            # The arm starts held at rest at q_d(0): the drives already apply what holds it.
-            plant.reset(q_d[0], torque=plant.truth.gravity_torque(q_d[0]))
-            meta = _metadata(identified, name, mode, gains[name], plant_notes)
-            run = run_closed_loop(plant, controller, reference, o.duration, meta, loop=o.loop)
-            path = records / f"{name}_{mode}.mcap"
-            record = run.to_record()
-            write_record(path, record)
-            metrics = tracking_metrics(record)
-            runs.append(ControllerRun(name, mode, run, metrics, path))
-            progress(
-                f"      max |e| {metrics.worst_error:.2e} rad, {int(metrics.saturated.sum())} saturated samples, "
-                f"{run.real_time_factor:.0f}x real time"
-            )
+    # Every record is on disk before the stage's time is taken and the report reads them.
+    with RecordWrites() as writes:
+        for name in o.controllers:
+            for mode in o.modes:
+                plant = ground if mode == "ground" else space
+                progress(f"[3/5] {len(runs) + 1}/{total}: {TITLES[name]} in {mode} mode, {o.duration:g} s")
+                controller = _controller(name, identified, reference, gains[name], mode, limit)
+                # The arm starts held at rest at q_d(0): the drives already apply what holds it.
+                plant.reset(q_d[0], torque=plant.truth.gravity_torque(q_d[0]))
+                meta = _metadata(identified, name, mode, gains[name], plant_notes)
+                run = run_closed_loop(plant, controller, reference, o.duration, meta, loop=o.loop)
+                path = records / f"{name}_{mode}.mcap"
+                record = run.to_record()
+                writes.submit(path, record)
+                metrics = tracking_metrics(record)
+                runs.append(ControllerRun(name, mode, run, metrics, path))
+                progress(
+                    f"      max |e| {metrics.worst_error:.2e} rad, {int(metrics.saturated.sum())} saturated samples, "
+                    f"{run.real_time_factor:.0f}x real time"
+                )
     timings["controller runs"] = clock() - start
     return BenchResult(
         options=o,
