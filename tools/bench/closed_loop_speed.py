@@ -101,17 +101,22 @@ def main():
     print(f"{'per step [us], real-time factor':<46} {'wall clock':>22} {'CPU time':>22}")
     line("mj_step alone, arm at rest", at_rest)
     for name in CONTROLLERS:
-        runs = [run_once(plant, name, ref, a.duration, "native") for _ in range(a.repeat)]
-        native = np.median([v for v, _ in runs], axis=0)
-        ceiling = np.median([mj_step_on(plant, ref, runs[0][1]) for _ in range(a.repeat)], axis=0)
+        # Each native run is followed at once by its ceiling on the same motion: the VM's speed
+        # drifts between seconds, and a paired difference does not see that drift.
+        pairs = []
+        for _ in range(a.repeat):
+            seconds, motion = run_once(plant, name, ref, a.duration, "native")
+            pairs.append((seconds, mj_step_on(plant, ref, motion)))
+        native = np.median([n for n, _ in pairs], axis=0)
+        ceiling = np.median([c for _, c in pairs], axis=0)
         python = np.median(
             [run_once(plant, name, ref, a.python_duration, "python")[0] for _ in range(max(1, a.repeat // 2))], axis=0
         )
         line(f"{name}, mj_step alone on its motion", ceiling)
         line(f"{name}, native loop", native)
         line(f"{name}, python loop", python)
-        part = native - ceiling
-        print(f"{'  native part beside mj_step':<46}" + "".join(f"{c * 1e6:>12.2f}           " for c in part))
+        part = np.median([n - c for n, c in pairs], axis=0)
+        print(f"{'  native part (median of paired differences)':<46}" + "".join(f"{c * 1e6:>12.2f}           " for c in part))
     print("load average at end: " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
 
 if __name__ == "__main__":
