@@ -219,3 +219,24 @@ def test_a_ray_cluster_that_cannot_be_joined_is_one_typed_error(monkeypatch):
     monkeypatch.setattr(ray, "init", refused)
     with pytest.raises(CampaignError, match=r"cannot join the Ray cluster at 'head:6379' \(ConnectionError: Could not find any running Ray instance.\)"):
         OnRay(address="head:6379")
+
+
+def test_a_cluster_that_cannot_be_joined_is_found_before_the_identification(tmp_path, monkeypatch):
+    ray = pytest.importorskip("ray")
+    from zerog.campaign import campaign as campaign_module
+    from zerog.campaign.options import CampaignError, CampaignOptions
+
+    def refused(**kwargs):
+        raise ConnectionError("Could not find any running Ray instance.")
+
+    def identified(*args, **kwargs):
+        raise AssertionError("the arm was identified before the cluster answered")
+
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", refused)
+    monkeypatch.setattr(campaign_module, "identify_arm", identified)
+    out = tmp_path / "campaign"
+    options = CampaignOptions(out=out, address="head:6379", plants=1, scenarios=("nominal",), duration=1.0)
+    with pytest.raises(CampaignError, match=r"cannot join the Ray cluster at 'head:6379'"):
+        campaign_module.run_campaign(options, progress=lambda _: None)
+    assert not out.exists(), "the folder this call made is removed when nothing was kept"

@@ -119,6 +119,10 @@ def run_campaign(
     try:
         if state is None:
             try:
+                if o.address is not None:
+                    # A cluster that does not answer is found before the identification's
+                    # minutes, not after them.
+                    get_pool()
                 begun = time.perf_counter()
                 prepared, bench = identify_arm(o, folder, progress)
                 phases["identification"] = time.perf_counter() - begun
@@ -127,9 +131,10 @@ def run_campaign(
                     _remove_new(folder)
                 raise
             begun = time.perf_counter()
+            started_before = phases.get("workers_start", 0.0)
             basis, tuning, identification = make_basis(o, prepared, bench, _runner(get_pool), progress)
             # The tuning without starting the workers (its own phase).
-            phases["tuning"] = time.perf_counter() - begun - phases.get("workers_start", 0.0)
+            phases["tuning"] = time.perf_counter() - begun - (phases.get("workers_start", 0.0) - started_before)
             state = {
                 "options": _options_state(o),
                 "basis": basis_to_state(basis),
