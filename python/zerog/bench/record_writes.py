@@ -27,7 +27,7 @@ class RecordWrites:
         self._pool = ThreadPoolExecutor(
             max_workers=threads or min(2, os.cpu_count() or 1), thread_name_prefix="zerog-record"
         )
-        self._pending: List[Future] = []
+        self._pending: "List[Future[None]]" = []
 
     def submit(self, path: Path, record: Any) -> None:
         """Queues ``record`` for ``path``, after raising the error of any write that failed."""
