@@ -2,24 +2,50 @@
 
 use zerog_dynamics::Model;
 use zerog_identify::{
-    BaseParameterOptions, Derivative, DriveTerms, ExcitationLimits, ExcitationOptions,
-    ParameterLayout, SplitMix64, design_excitation, design_excitation_with_progress,
-    limit_violation, random_feasible_coefficients, structural_base_parameters,
+    BaseParameterOptions, BaseParameters, Derivative, DriveTerms, ExcitationLimits,
+    ExcitationOptions, ParameterLayout, SplitMix64, design_excitation,
+    design_excitation_with_progress, limit_violation, random_feasible_coefficients,
+    structural_base_parameters,
 };
 
-#[test]
-fn optimised_kr210_excitation_is_far_better_conditioned_than_random_and_feasible() {
+/// The paper's design problem on the KR210: its model, parameter layout and base, the paper's
+/// limits, 5 harmonics at 0.5 rad/s on 100 grid points, `max_iterations` SCP iterations.
+struct Kr210Problem {
+    model: Model<f64, 6>,
+    layout: ParameterLayout,
+    base: BaseParameters,
+    limits: ExcitationLimits,
+    options: ExcitationOptions,
+}
+
+fn kr210_problem(max_iterations: usize) -> Kr210Problem {
     let model = Model::<f64, 6>::default_robot();
     let layout = ParameterLayout::new(6, DriveTerms::none()).unwrap();
     let base = structural_base_parameters(&model, &layout, 300, 1, BaseParameterOptions::default())
         .unwrap();
-    let limits = ExcitationLimits::paper();
-    let options = ExcitationOptions {
-        fundamental: 0.5,
-        grid_points: 100,
-        max_iterations: 25,
-        ..ExcitationOptions::default()
-    };
+    Kr210Problem {
+        model,
+        layout,
+        base,
+        limits: ExcitationLimits::paper(),
+        options: ExcitationOptions {
+            fundamental: 0.5,
+            grid_points: 100,
+            max_iterations,
+            ..ExcitationOptions::default()
+        },
+    }
+}
+
+#[test]
+fn optimised_kr210_excitation_is_far_better_conditioned_than_random_and_feasible() {
+    let Kr210Problem {
+        model,
+        layout,
+        base,
+        limits,
+        options,
+    } = kr210_problem(25);
     let mut rng = SplitMix64::new(3);
     let start = random_feasible_coefficients(&limits, &options, &mut rng).unwrap();
     let design = design_excitation_with_progress(
@@ -77,17 +103,13 @@ fn optimised_kr210_excitation_is_far_better_conditioned_than_random_and_feasible
 #[test]
 fn a_callback_that_breaks_stops_the_design_at_that_iteration() {
     use std::ops::ControlFlow;
-    let model = Model::<f64, 6>::default_robot();
-    let layout = ParameterLayout::new(6, DriveTerms::none()).unwrap();
-    let base = structural_base_parameters(&model, &layout, 300, 1, BaseParameterOptions::default())
-        .unwrap();
-    let limits = ExcitationLimits::paper();
-    let options = ExcitationOptions {
-        fundamental: 0.5,
-        grid_points: 100,
-        max_iterations: 50,
-        ..ExcitationOptions::default()
-    };
+    let Kr210Problem {
+        model,
+        layout,
+        base,
+        limits,
+        options,
+    } = kr210_problem(50);
     let start = random_feasible_coefficients(&limits, &options, &mut SplitMix64::new(3)).unwrap();
     let mut calls = 0;
     let design = zerog_identify::design_excitation_with_control(
