@@ -161,6 +161,21 @@ fn contiguous<T: numpy::Element>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult
 }
 
 impl MujocoArrays {
+    /// The warnings `indices` of `data.warning` with their counts now, to tell later whether
+    /// one was counted up; an index outside `data.warning` is an error.
+    fn watch(&self, indices: &[usize]) -> PyResult<Vec<(usize, i32)>> {
+        if let Some(&bad) = indices.iter().find(|&&i| i >= self.warnings_len) {
+            return Err(PyValueError::new_err(format!(
+                "watched_warnings: {bad} is outside data.warning (length {})",
+                self.warnings_len
+            )));
+        }
+        Ok(indices
+            .iter()
+            .map(|&i| (i, self.warning_count(i)))
+            .collect())
+    }
+
     /// The count of warning `i` (checked to be below `warnings_len`).
     fn warning_count(&self, i: usize) -> i32 {
         // SAFETY: `i` is within the view (checked at set-up), whose element `i` is
@@ -404,16 +419,7 @@ impl PyServoLoop {
                 Some(values)
             }
         };
-        if let Some(&bad) = watched_warnings.iter().find(|&&i| i >= mj.warnings_len) {
-            return Err(PyValueError::new_err(format!(
-                "watched_warnings: {bad} is outside data.warning (length {})",
-                mj.warnings_len
-            )));
-        }
-        let watched = watched_warnings
-            .iter()
-            .map(|&i| (i, mj.warning_count(i)))
-            .collect();
+        let watched = mj.watch(&watched_warnings)?;
         let library = Library::open(library, mujoco_version)?;
         Ok(PyServoLoop {
             library,
@@ -563,20 +569,17 @@ impl PyServoLoop {
             let (status, ran) = controller.step_at_with_parts(t, &m.q, &m.qd, &mut tau, &mut parts);
             self.rows.step_seconds.push(before.elapsed().as_secs_f64());
             self.rows.command.extend_from_slice(&tau);
-            match ran {
-                true => {
-                    self.rows.feedforward.extend_from_slice(&parts[..dof]);
-                    self.rows.feedback.extend_from_slice(&parts[dof..2 * dof]);
-                    self.rows.switching.extend_from_slice(&parts[2 * dof..]);
-                }
-                false => {
-                    for part in [
-                        &mut self.rows.feedforward,
-                        &mut self.rows.feedback,
-                        &mut self.rows.switching,
-                    ] {
-                        part.extend(std::iter::repeat_n(f64::NAN, dof));
-                    }
+            if ran {
+                self.rows.feedforward.extend_from_slice(&parts[..dof]);
+                self.rows.feedback.extend_from_slice(&parts[dof..2 * dof]);
+                self.rows.switching.extend_from_slice(&parts[2 * dof..]);
+            } else {
+                for part in [
+                    &mut self.rows.feedforward,
+                    &mut self.rows.feedback,
+                    &mut self.rows.switching,
+                ] {
+                    part.extend(std::iter::repeat_n(f64::NAN, dof));
                 }
             }
             if status.is_nominal() {
@@ -689,16 +692,7 @@ pub fn mj_step_controls(
         ));
     }
     let (controls, steps) = matrix(controls, "controls", nu)?;
-    if let Some(&bad) = watched_warnings.iter().find(|&&i| i >= mj.warnings_len) {
-        return Err(PyValueError::new_err(format!(
-            "watched_warnings: {bad} is outside data.warning (length {})",
-            mj.warnings_len
-        )));
-    }
-    let watched: Vec<(usize, i32)> = watched_warnings
-        .iter()
-        .map(|&i| (i, mj.warning_count(i)))
-        .collect();
+    let watched = mj.watch(&watched_warnings)?;
     let library = Library::open(library, mujoco_version)?;
     for (k, row) in controls.chunks_exact(nu).enumerate() {
         // SAFETY: MuJoCo's ctrl of nu elements, alive while `mj` holds its MjData.
